@@ -168,11 +168,100 @@ def lateral_wheel_inputs(alignment, cross_level, speed, axle_positions, dt=1e-3,
                      lead_in=lead_in)
     if c.eta.shape != a.eta.shape or c.s0 != a.s0:
         raise InputError("alignment and cross-level profiles must cover the same section (same x)")
-    m = axles.size
+    return interleave(a, c)
+
+
+def interleave(a: WheelInputs, c: WheelInputs) -> WheelInputs:
+    """Alignment inputs ``a`` and cross-level inputs ``c`` of the same wheelsets as the lateral
+    model's inputs: (alignment 1, cross-level 1, alignment 2, ...)."""
+    m = a.axle_positions.size
     eta = np.empty((2 * m, a.t.size))
     eta_dot = np.empty_like(eta)
     eta[0::2], eta[1::2] = a.eta, c.eta
     eta_dot[0::2], eta_dot[1::2] = a.eta_dot, c.eta_dot
     return WheelInputs(t=a.t, eta=eta, eta_dot=eta_dot, speed=a.speed,
-                       axle_positions=np.repeat(axles, 2), s0=a.s0, dt=a.dt,
+                       axle_positions=np.repeat(a.axle_positions, 2), s0=a.s0, dt=a.dt,
                        source=f"{a.source} (alignment), {c.source} (cross-level)")
+
+
+# ------------------------------------------------------------------ synthesis on the time grid
+#
+# A run on a named spectrum needs the profile only where the wheels are: at s0 + V t_i - x_j. For a
+# profile made of harmonics on an FFT grid those samples are themselves an inverse FFT: with the
+# spatial step V dt, the harmonic k dn advances by k/m of a turn per time step, and the wheelset
+# delay is a phase. So each wheelset's eta and its exact derivative eta_dot come from one inverse
+# real FFT on the time grid: no profile array, no spline, O(nt log nt).
+
+#: The section is at least this many longest wavelengths long (the spatial "ifft" method's rule).
+MIN_PERIODS = 10.0
+
+
+def spectrum_wheel_inputs(spectrum, speed, axle_positions, dt=1e-3, duration=60.0, band=None,
+                          seed=None) -> tuple[WheelInputs, dict]:
+    """Wheel inputs of a seeded random profile with a given spectrum, synthesised on the time grid.
+
+    The profile is ``z(s) = sum_k a_k cos(2 pi k dn s + p_k)`` on the FFT grid of the section
+    (spatial period ``P = m V dt``, ``dn = 1 / P``), with the amplitudes and random phases of
+    :func:`ridesim.track.realise.fft_lines` (the spatial ``"ifft"`` method's construction, so its
+    expected mean square is the band integral of the spectrum). The section is long enough that
+    no wheelset sees any part of it twice (``P >= V (nt - 1) dt + spread``) and at least
+    :data:`MIN_PERIODS` longest wavelengths. Wheelset ``j`` sees ``z(spread + V t - x_j + x_1)``
+    (the rear wheelset starts at ``s = 0``); ``eta_dot`` is its exact time derivative.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+    speed : float
+        V [m/s].
+    axle_positions : array_like or LinearSystem
+        Wheelset positions [m] from the front end.
+    dt, duration : float
+        Time step and run length [s]; ``nt = floor(duration / dt) + 1`` samples.
+    band : tuple, optional
+        Wavelength band (lambda_min, lambda_max) [m]; default the spectrum's. ``V dt`` must not
+        exceed lambda_min / 2.
+    seed : int
+        Seed of ``numpy.random.default_rng`` (same seed, same inputs, on every machine).
+
+    Returns
+    -------
+    inputs : WheelInputs
+    info : dict
+        ``method`` ("wheel-fft"), ``period_m``, ``lines`` (harmonics), ``dx_m`` (V dt), ``band_m``.
+    """
+    from scipy import fft as _fft
+
+    from .track.realise import fft_lines
+    from .track.spectra import _band
+
+    V = _positive(speed, "speed", "m/s")
+    dt = _positive(dt, "dt", "s")
+    duration = _positive(duration, "duration", "s")
+    lo, hi = _band(band, spectrum)
+    axles = np.atleast_1d(np.asarray(getattr(axle_positions, "input_positions", axle_positions),
+                                     dtype=float))
+    if axles.ndim != 1 or axles.size == 0 or not np.all(np.isfinite(axles)):
+        raise InputError(f"axle positions must be a 1-D array of finite values [m]; got {axles!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed must be a non-negative integer; got {seed!r}")
+    dx = V * dt
+    if dx > lo / 2:
+        raise InputError(f"at {V:g} m/s a step of {dt:g} s covers {dx:g} m of track, more than half "
+                         f"the shortest wavelength {lo:g} m of the band: use dt <= {lo / 2 / V:g} s")
+    offsets = axles - axles.min()
+    spread = float(offsets.max())
+    nt = int(math.floor(duration / dt + 1e-9)) + 1
+    m = _fft.next_fast_len(max(nt + math.ceil(spread / dx) + 1, math.ceil(MIN_PERIODS * hi / dx)),
+                           real=True)
+    k, amp, rot = fft_lines(spectrum, 1.0 / hi, 1.0 / lo, m, dx, np.random.default_rng(int(seed)))
+    dn = 1.0 / (m * dx)
+    lines = np.zeros((2 * axles.size, m // 2 + 1), dtype=complex)
+    start = np.exp(2j * np.pi * np.outer(spread - offsets, k * dn))  # (wheelsets, lines)
+    lines[:axles.size, k] = (0.5 * m * amp * rot) * start
+    lines[axles.size:, k] = lines[:axles.size, k] * (2j * np.pi * V * dn * k)
+    both = _fft.irfft(lines, m, axis=1)[:, :nt]
+    inputs = WheelInputs(t=np.arange(nt) * dt, eta=both[:axles.size], eta_dot=both[axles.size:],
+                         speed=V, axle_positions=axles, s0=spread, dt=dt, source=str(spectrum.name))
+    info = dict(method="wheel-fft", period_m=float(m * dx), lines=int(k.size), dx_m=float(dx),
+                band_m=[lo, hi])
+    return inputs, info

@@ -55,6 +55,12 @@ DEFAULT_SETTLE = 5.0
 DEFAULT_DT = 1e-3
 LOAD_CASES = ("tare", "loaded")
 DIRECTIONS = ("vertical", "lateral")
+#: How a named spectrum becomes wheel inputs. "wheel-fft" (default since 0.2): synthesised on the
+#: time grid at the wheels (:func:`ridesim.excitation.spectrum_wheel_inputs`); "profile" (the
+#: default before): a profile realised along the track (harmonic sum, or inverse FFT for very
+#: long sections) and interpolated under each wheelset with a cubic spline. Same spectrum and
+#: statistics; for one seed the two give different realisations.
+REALISATIONS = ("wheel-fft", "profile")
 
 
 @dataclass(frozen=True)
@@ -77,6 +83,7 @@ class RunSpec:
     equipment: str | None = None              #: override mounting: elastic, rigid, none
     keep_states: bool = False                 #: also keep every DOF's history
     direction: str = "vertical"               #: "vertical" or "lateral" (ridesim.simulation_lateral)
+    realisation: str = "wheel-fft"            #: named-spectrum track inputs, see REALISATIONS
 
     def key(self) -> str:
         """Stable hash of the definition: equal keys mean the same run (used by ``--resume``)."""
@@ -84,6 +91,8 @@ class RunSpec:
         d["keep_states"] = False  # storing more does not change the run
         if d["direction"] == "vertical":
             del d["direction"]    # a vertical run keeps the key it had before lateral runs existed
+        if d["realisation"] == "profile" or d["profile"] is not None:
+            del d["realisation"]  # the method of files written before 0.2 keeps their keys
         return hashlib.sha1(json.dumps(d, sort_keys=True, default=list).encode()).hexdigest()[:16]
 
     def name(self) -> str:
@@ -174,6 +183,8 @@ def _check_spec(spec: RunSpec):
         raise InputError("give at least one evaluation point")
     if spec.direction not in DIRECTIONS:
         raise InputError(f"direction {spec.direction!r}: choose one of {', '.join(DIRECTIONS)}")
+    if spec.realisation not in REALISATIONS:
+        raise InputError(f"realisation {spec.realisation!r}: choose one of {', '.join(REALISATIONS)}")
     if spec.direction == "lateral" and spec.equipment not in (None, "rigid"):
         raise InputError(f"--equipment {spec.equipment}: the lateral model treats every item as "
                          "rigidly fixed; give --equipment only with --direction vertical")
@@ -312,30 +323,33 @@ def _positions(spec: RunSpec, vehicle, system) -> np.ndarray:
 
 
 def _track_inputs(spec: RunSpec, system):
-    """Profile and wheel inputs over settle + duration."""
+    """(WheelInputs, spectrum or spectra by component or None, profile or None, track dict) of a
+    run over settle + duration."""
     from .excitation import kmh_to_ms, wheel_inputs
     from .track import default_method, get_spectrum, read_profile_csv, realise
 
     V = kmh_to_ms(spec.speed_kmh)
     total = spec.settle + spec.duration
     lateral = spec.direction == "lateral"
-    if spec.profile is None:
-        spectrum = get_spectrum(spec.track, "alignment" if lateral else "vertical")
-        band = spec.band or spectrum.default_band
-        dx = min(0.25, band[0] / 8.0)  # >= 8 samples per shortest wavelength for the spline
-        length = float(np.ptp(system.input_positions)) + V * total + 4 * dx
     if lateral:
-        from .simulation_lateral import profile_inputs, track_inputs
+        from . import simulation_lateral
 
         if spec.profile is not None:
-            inputs, track = profile_inputs(spec, system)
+            inputs, track = simulation_lateral.profile_inputs(spec, system)
             return inputs, None, None, track
-        inputs, spectra, track = track_inputs(spec, system, dx, length, band)
+        inputs, spectra, track = simulation_lateral.track_inputs(spec, system)
         return inputs, spectra, None, track
     if spec.profile is not None:
         profile = read_profile_csv(spec.profile, band=spec.band)
         spectrum = None
     else:
+        spectrum = get_spectrum(spec.track)
+        band = spec.band or spectrum.default_band
+        if spec.realisation == "wheel-fft":
+            inputs, info = synthesised_inputs(spectrum, spec, system.input_positions, band, spec.seed)
+            return inputs, spectrum, None, dict(kind="spectrum", name=str(spec.track),
+                                                source=spectrum.source, seed=spec.seed, **info)
+        dx, length = profile_grid(spec, system, band)
         profile = realise(spectrum, length, dx=dx, band=band, seed=spec.seed,
                           method=default_method(length, dx, band))
     inputs = wheel_inputs(profile, V, system.input_positions, dt=spec.dt, duration=total)
@@ -345,6 +359,28 @@ def _track_inputs(spec: RunSpec, system):
                  method=profile.method, dx_m=profile.dx, length_m=float(profile.x[-1] - profile.x[0]),
                  lead_in_m=float(inputs.s0), speed_ms=float(V))
     return inputs, spectrum, profile, track
+
+
+def profile_grid(spec: RunSpec, system, band) -> tuple[float, float]:
+    """Step and length [m] of the profile realised for a run (``realisation="profile"``)."""
+    from .excitation import kmh_to_ms
+
+    dx = min(0.25, band[0] / 8.0)  # >= 8 samples per shortest wavelength for the spline
+    length = float(np.ptp(system.input_positions)) + kmh_to_ms(spec.speed_kmh) * (spec.settle + spec.duration) + 4 * dx
+    return dx, length
+
+
+def synthesised_inputs(spectrum, spec: RunSpec, axles, band, seed):
+    """Wheel inputs of a run synthesised on its time grid (``realisation="wheel-fft"``) and the
+    track dict's entries that describe them."""
+    from .excitation import kmh_to_ms, spectrum_wheel_inputs
+
+    V = kmh_to_ms(spec.speed_kmh)
+    inputs, info = spectrum_wheel_inputs(spectrum, V, axles, dt=spec.dt,
+                                         duration=spec.settle + spec.duration, band=band, seed=seed)
+    return inputs, dict(band_m=info["band_m"], method=info["method"], dx_m=info["dx_m"],
+                        length_m=info["period_m"], lines=info["lines"], lead_in_m=float(inputs.s0),
+                        speed_ms=float(V))
 
 
 def _fd_ride_index(system, G, positions, names, spectrum, band, V, direction="vertical"):

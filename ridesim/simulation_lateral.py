@@ -57,24 +57,33 @@ def check_stable(vehicle, system, speed_kmh: float):
                      "`ridesim stability`")
 
 
-def track_inputs(spec, system, dx, length, band):
+def track_inputs(spec, system):
     """(WheelInputs, spectra by component, track dict) of a lateral run on a named spectrum."""
-    from .excitation import kmh_to_ms, lateral_wheel_inputs
-    from .track import default_method, get_spectrum, realise_section
+    from .excitation import interleave, kmh_to_ms, lateral_wheel_inputs
+    from .simulation import profile_grid, synthesised_inputs
+    from .track import component_seed, default_method, get_spectrum, realise_section
 
+    spectra = {c: get_spectrum(spec.track, c) for c in LATERAL_COMPONENTS}
+    band = spec.band or spectra["alignment"].default_band
+    seeds = {c: component_seed(spec.seed, c) for c in LATERAL_COMPONENTS}
+    axles = system.input_positions[::2]
+    common = dict(kind="spectrum", name=str(spec.track), components=list(LATERAL_COMPONENTS),
+                  source="; ".join(s.source for s in spectra.values()), seed=spec.seed,
+                  component_seeds=seeds)
+    if spec.realisation == "wheel-fft":
+        (a, info), (c, _) = (synthesised_inputs(spectra[k], spec, axles, band, seeds[k])
+                             for k in LATERAL_COMPONENTS)
+        return interleave(a, c), spectra, dict(common, **info)
     V = kmh_to_ms(spec.speed_kmh)
+    dx, length = profile_grid(spec, system, band)
     method = default_method(length, dx, band)
     section = realise_section(spec.track, length, dx=dx, band=band, seed=spec.seed,
                               components=LATERAL_COMPONENTS, method=method)
     inputs = lateral_wheel_inputs(section["alignment"], section["cross-level"], V, system,
                                   dt=spec.dt, duration=spec.settle + spec.duration)
-    spectra = {c: get_spectrum(spec.track, c) for c in LATERAL_COMPONENTS}
     p = section["alignment"]
-    track = dict(kind="spectrum", name=str(spec.track), components=list(LATERAL_COMPONENTS),
-                 source="; ".join(s.source for s in spectra.values()), band_m=list(p.band),
-                 seed=spec.seed, component_seeds={c: section[c].seed for c in LATERAL_COMPONENTS},
-                 method=p.method, dx_m=p.dx, length_m=float(p.x[-1] - p.x[0]),
-                 lead_in_m=float(inputs.s0), speed_ms=float(V))
+    track = dict(common, band_m=list(p.band), method=p.method, dx_m=p.dx,
+                 length_m=float(p.x[-1] - p.x[0]), lead_in_m=float(inputs.s0), speed_ms=float(V))
     return inputs, spectra, track
 
 

@@ -195,7 +195,8 @@ def test_measured_alignment_and_cross_level_columns_drive_a_lateral_run(tmp_path
     lateral run the same Wz as the spectrum run of the same realisation (the file is that
     realisation written out; cross-level converted with the vehicle's contact distance 2 b0)."""
     V, dur = 140.0, 20.0
-    spec = RunSpec(direction="lateral", speed_kmh=V, duration=dur, seed=5, points=("centre",))
+    spec = RunSpec(direction="lateral", speed_kmh=V, duration=dur, seed=5, points=("centre",),
+                   realisation="profile")   # the realisation this test writes to the CSV
     ref = run_sweep([spec])[0]
     rail = 2 * 0.867
     dx = 0.125                       # as the pipeline realises it: min(0.25, 1 m / 8)

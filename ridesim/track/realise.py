@@ -133,19 +133,28 @@ def _harmonic(spectrum, n1, n2, nx, dx, rng) -> np.ndarray:
 
 def _ifft(spectrum, n1, n2, nx, dx, lam_max, rng) -> np.ndarray:
     m = _fft.next_fast_len(max(nx, math.ceil(10.0 * lam_max / dx)), real=True)
+    k, amp, rot = fft_lines(spectrum, n1, n2, m, dx, rng)
+    spec = np.zeros(m // 2 + 1, dtype=complex)
+    spec[k] = 0.5 * m * amp * rot  # irfft: x_j = (1/m) sum c_k e^{2 pi i k j/m}
+    return _fft.irfft(spec, m)[:nx]
+
+
+def fft_lines(spectrum, n1, n2, m, dx, rng) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Harmonics of a periodic realisation on the FFT grid of ``m`` points spaced ``dx``.
+
+    The bins ``k dn`` (``dn = 1 / (m dx)``, 0 < k < m/2, the Nyquist bin left out) whose cells
+    ``[(k - 1/2) dn, (k + 1/2) dn]`` overlap the band ``[n1, n2]`` [cycles/m], with the cells
+    clipped to it; each harmonic has the amplitude ``sqrt(2 P_k)`` of its cell's power and a phase
+    drawn from ``rng``. Returns the bins ``k``, the amplitudes ``a_k`` and ``exp(i phase_k)``:
+    ``z(x) = sum a_k cos(2 pi k dn x + phase_k)``.
+    """
     dn = 1.0 / (m * dx)
-    # bins k dn (0 < k < m/2, the Nyquist bin left out) whose cells [(k - 1/2) dn, (k + 1/2) dn]
-    # overlap the band, the cells clipped to it
     k = np.arange(max(1, math.floor(n1 / dn - 0.5) + 1),
                   min(math.ceil(n2 / dn + 0.5) - 1, (m - 1) // 2) + 1)
     edges = np.clip(np.r_[k - 0.5, k[-1] + 0.5] * dn, n1, n2)
     power = _cell_power(spectrum.psd, edges, spectrum.breaks)
     phase = rng.random(k.size) * (2.0 * np.pi)
-    amp = np.sqrt(2.0 * power)
-    spec = np.zeros(m // 2 + 1, dtype=complex)
-    spec[k] = 0.5 * m * amp * np.exp(1j * phase)  # irfft: x_j = (1/m) sum c_k e^{2 pi i k j/m}
-    return _fft.irfft(spec, m)[:nx]
-
+    return k, np.sqrt(2.0 * power), np.exp(1j * phase)
 
 
 #: Offset of each component's seed stream: a section's components are independent realisations.
