@@ -400,96 +400,11 @@ def _fd_ride_index(system, G, positions, names, spectrum, band, V, direction="ve
     return {str(p): float(sperling_from_psd(f, S[:, i], direction=direction)) for i, p in enumerate(names)}
 
 
-def run_sweep(specs, on_result=None, progress=None, batch: int = 8, keep: bool = True) -> list:
-    """Run a list of :class:`RunSpec`; call ``on_result(result)`` as each run completes.
-
-    Runs of the same vehicle, load and length are stepped together through
-    :func:`ridesim.integrate.newmark_batch` (up to ``batch`` at a time); each is bit-identical to a
-    single run. ``progress(done, total)`` is called as the runs are stepped (``done`` counts runs
-    and is fractional while a batch is part-way) and after each batch. Returns the results in the
-    order of ``specs``; with ``keep=False`` the list holds None instead, so that a long sweep
-    written run by run through ``on_result`` keeps no time histories in memory.
-    """
-    from .comfort import sperling
-    from .excitation import kmh_to_ms
-    from .integrate import newmark_batch
-
-    specs = list(specs)
-    for s in specs:
-        _check_spec(s)
-    cache: dict = {}
-    # group runs that can share one compiled batch call
-    groups: dict = {}
-    for i, s in enumerate(specs):
-        vehicle, system = _system_for(s, cache)
-        nt = int(round((s.settle + s.duration) / s.dt)) + 1
-        lateral_speed = s.speed_kmh if s.direction == "lateral" else None  # one system per speed
-        groups.setdefault((s.vehicle, s.load, s.equipment, s.direction, lateral_speed, s.dt, nt,
-                           s.keep_states), []).append(i)
-    results: list = [None] * len(specs)
-    done = 0
-    if progress:
-        progress(0, len(specs))
-    for key, idx in groups.items():
-        for start in range(0, len(idx), batch):
-            chunk = idx[start:start + batch]
-            items = []
-            for i in chunk:
-                s = specs[i]
-                vehicle, system = _system_for(s, cache)
-                x = _positions(s, vehicle, system)
-                inputs, spectrum, profile, track = _track_inputs(s, system)
-                items.append((i, s, vehicle, system, x, inputs, spectrum, track))
-            system = items[0][3]
-            G = system.output_matrix(items[0][4])
-            if any(not np.array_equal(system.output_matrix(it[4]), G) for it in items):
-                raise InputError("runs batched together must share their evaluation points")
-            etas = np.stack([it[5].eta for it in items])
-            eta_dots = np.stack([it[5].eta_dot for it in items])
-            on_chunk = None
-            if progress:
-                def on_chunk(fraction, done=done, size=len(chunk)):
-                    progress(done + fraction * size, len(specs))
-            res = newmark_batch(system, etas, eta_dots, items[0][1].dt, outputs=G, initial="static",
-                                disp_vel=True, keep_states=items[0][1].keep_states, on_chunk=on_chunk)
-            for r, (i, s, vehicle, system, x, inputs, spectrum, track) in enumerate(items):
-                k0 = int(round(s.settle / s.dt))
-                acc = np.ascontiguousarray(res.acc[r][:, k0:])
-                ri = []
-                for method in s.methods:
-                    for p, name in enumerate(s.points):
-                        sp = sperling(acc[p], 1.0 / s.dt, direction=s.direction, method=method,
-                                      block=s.block)
-                        ri.append(dict(position=str(name), x_m=float(x[p]), direction=s.direction,
-                                       method=method, max=float(sp.max), mean=float(sp.mean),
-                                       p95=float(sp.percentile_value), block_s=float(sp.block),
-                                       values=[float(v) for v in sp.values]))
-                fd = {}
-                if spectrum is not None:
-                    band = s.band or (spectrum["alignment"] if s.direction == "lateral"
-                                      else spectrum).default_band
-                    fd = _fd_ride_index(system, G, x, s.points, spectrum, band, kmh_to_ms(s.speed_kmh),
-                                        direction=s.direction)
-                results[i] = RunResult(
-                    spec=s, t=inputs.t[k0:] - inputs.t[k0], eta=inputs.eta[:, k0:], eta_dot=inputs.eta_dot[:, k0:],
-                    acc=acc, disp=np.ascontiguousarray(res.disp[r][:, k0:]), positions=x,
-                    ride_indices=ri, ride_index_fd=fd, vehicle=vehicle.to_dict(), track=track,
-                    system=dict(EI_Nm2=system.meta.get("EI"), calibration=system.meta.get("calibration"),
-                                direction=s.direction, input_labels=list(system.input_labels),
-                                dof_labels=list(system.dof_labels),
-                                axle_positions_m=[float(v) for v in system.input_positions]),
-                    q=None if res.q is None else res.q[r][:, k0:])
-                if on_result is not None:
-                    on_result(results[i])
-                if not keep:
-                    results[i] = None
-            done += len(chunk)
-            if progress:
-                progress(done, len(specs))
-    return results
-
-
 def sweep_specs(vehicle="lhb-tare", loads=("tare",), speeds=DEFAULT_SPEEDS_KMH, seeds=(1,), **common) -> list[RunSpec]:
     """The runs of a sweep: every load case x speed x seed, with the common options."""
     return [RunSpec(vehicle=vehicle, load=load, speed_kmh=float(v), seed=int(seed), **common)
             for load in loads for seed in seeds for v in speeds]
+
+
+# the sweep's stages live in ridesim.sweep; run_sweep stays importable from here
+from .sweep import run_sweep  # noqa: E402,F401

@@ -94,6 +94,19 @@ from ._lock import WriterLock as _WriterLock
 
 FORMAT = "ridesim-results"
 FORMAT_VERSION = 2
+#: What a run stores (``ridesim simulate --store``): "summary" the ride indices with every block
+#: value and the run's parameters; "outputs" (default) adds the time, the wheel inputs and the
+#: car-body outputs; "all" adds every DOF's history.
+STORE_LEVELS = ("summary", "outputs", "all")
+DEFAULT_STORE = "outputs"
+#: Compression of the time histories (``--compression``): "none" (default: float64 histories
+#: shrink only to 0.80 of their size with deflate and shuffle, at 50 MB/s, which made writing
+#: several times slower than computing; docs/hdf5-layout.md has the figures) or "gzip" (HDF5's
+#: deflate at level 1 after its shuffle filter, both part of every HDF5 library, so any reader
+#: opens the file). Small datasets (the time axis, ride-index tables) are always compressed so.
+COMPRESSIONS = ("none", "gzip")
+#: Samples per chunk along time; one chunk holds one channel (a point, a wheelset, a DOF).
+CHUNK_SAMPLES = 65536
 _SUMMARY_FIELDS = (("run", "S128"), ("speed_kmh", "f8"), ("load", "S16"), ("seed", "i8"),
                    ("direction", "S16"), ("position", "S32"), ("x_m", "f8"), ("method", "S16"),
                    ("ride_index", "f8"), ("max", "f8"), ("p95", "f8"), ("ride_index_fd", "f8"))
@@ -155,12 +168,19 @@ class ResultFile:
         folder or no permission; not a ridesim result file; another process writing it.
     """
 
-    def __init__(self, path, overwrite: bool = False, resume: bool = False):
+    def __init__(self, path, overwrite: bool = False, resume: bool = False,
+                 store: str = DEFAULT_STORE, compression: str = "none"):
         self.path = _os.fspath(path)
         self._lock = None
         self._staged = None
         self.damaged: dict = {}   #: run name -> why it is damaged (found on resume; recomputed)
         self._keys: set = set()
+        self._rows: dict = {}     #: run name -> its summary rows (the /summary table)
+        if store not in STORE_LEVELS:
+            raise InputError(f"--store {store}: choose one of {', '.join(STORE_LEVELS)}")
+        if compression not in COMPRESSIONS:
+            raise InputError(f"--compression {compression}: choose one of {', '.join(COMPRESSIONS)}")
+        self.store, self.compression = store, compression
         if overwrite and resume:
             raise InputError("--resume and --overwrite exclude each other: --resume adds the missing "
                              "runs to the file, --overwrite replaces it")
@@ -179,6 +199,7 @@ class ResultFile:
         resuming = exists and resume
         if resuming:
             _check_format(self.path)
+            _check_level(self.path, store)
         self._lock = _WriterLock(self.path)
         try:
             if resuming:
@@ -188,11 +209,17 @@ class ResultFile:
                 with _h5(self.path, "a") as h5:
                     if "_partial" in h5:
                         del h5["_partial"]
+                    for name, g in _run_groups(h5):
+                        if name not in self.damaged:
+                            try:
+                                self._rows[name] = _rows_of(name, g)
+                            except _READ_ERRORS:
+                                pass
             else:
                 self._staged = self.path + ".tmp"
                 with _h5(self._staged, "w") as h5:
                     h5.attrs.update(format=FORMAT, format_version=FORMAT_VERSION,
-                                    software_version=_version(), created_utc=_now())
+                                    software_version=_version(), created_utc=_now(), store=store)
                     h5.create_group("runs")
         except BaseException:
             self.close()
@@ -228,30 +255,64 @@ class ResultFile:
         if self._lock is None:
             raise RuntimeError("write_run on a closed ResultFile")
         target = self._staged or self.path
+        name = result.spec.name()
         with _signals_held():
             with _h5(target, "a") as h5:
-                _stage_run(h5, result, command_line)
-                _land_run(h5, result.spec.name())
+                _stage_run(h5, result, command_line, self.store, self.compression)
+                _land_run(h5, name)
+                self._rows[name] = _rows_of(name, h5[f"runs/{name}"])
+                _write_summary(h5, [r for n in sorted(self._rows) for r in self._rows[n]])
                 h5.attrs["format_version"] = FORMAT_VERSION  # a resumed version-1 file now holds v2 runs
+                h5.attrs["store"] = self.store
+                h5.flush()
             if self._staged is not None:
                 _os.replace(self._staged, self.path)
                 self._staged = None
             self._keys.add(result.spec.key())
 
 
-def _dataset(group, name, data, **attrs):
-    d = group.create_dataset(name, data=data, fletcher32=True)
+def _dataset(group, name, data, compress=True, **attrs):
+    """A chunked dataset with the fletcher32 checksum, deflated after shuffling when ``compress``.
+
+    A 2-D history gets one chunk per channel and :data:`CHUNK_SAMPLES` samples."""
+    data = np.asarray(data)
+    chunks = True
+    if data.dtype.kind == "f" and data.ndim in (1, 2) and data.size:
+        chunks = (1,) * (data.ndim - 1) + (min(data.shape[-1], CHUNK_SAMPLES),)
+    filters = dict(compression="gzip", compression_opts=1, shuffle=True) if compress else {}
+    d = group.create_dataset(name, data=data, fletcher32=True, chunks=chunks, **filters)
     d.attrs.update(attrs)
     return d
 
 
-def _stage_run(h5, result, command_line):
-    """Write the run under /_partial/<name> (any older partial group is dropped first)."""
+class _Digest:
+    """The SHA-256 of a run group (see :func:`_digest`), built from the values as they are written
+    instead of reading them back."""
+
+    def __init__(self):
+        self.group_attrs: dict = {}
+        self.datasets: dict = {}
+
+    def dataset(self, group, name, data, **kw):
+        d = _dataset(group, name, data, **kw)
+        self.datasets[name] = (np.asarray(data), dict(d.attrs))
+        return d
+
+    def hexdigest(self, group) -> str:
+        return _digest_of(dict(group.attrs), self.datasets)
+
+
+def _stage_run(h5, result, command_line, store=DEFAULT_STORE, compression="none"):
+    """Write the run under /_partial/<name> (any older partial group is dropped first), with the
+    datasets of the ``store`` level."""
     spec = result.spec
     if "_partial" in h5:
         del h5["_partial"]
     g = h5.create_group(f"_partial/{spec.name()}")
     direction = getattr(spec, "direction", "vertical")
+    digest = _Digest()
+    histories = compression == "gzip"
+    g.attrs.update(store=store)
     g.attrs.update(key=spec.key(), direction=direction, speed_kmh=spec.speed_kmh, speed_ms=spec.speed_kmh / 3.6,
                    load=spec.load, seed=spec.seed, vehicle=spec.vehicle, dt_s=spec.dt,
                    fs_hz=1.0 / spec.dt, settle_s=spec.settle, software_version=result.software_version,
@@ -261,28 +322,35 @@ def _stage_run(h5, result, command_line):
                    track_json=_json.dumps(_plain(result.track)),
                    system_json=_json.dumps(_plain(result.system)),
                    ride_index_fd_json=_json.dumps(result.ride_index_fd))
-    _dataset(g, "time", result.t, units="s", description="time from the end of the settling period")
-    inputs = ("track elevation under wheelsets 1-4 (front first)" if direction == "vertical" else
-              "alignment [m] and cross-level [rad] under wheelsets 1-4, interleaved (front first)")
-    _dataset(g, "wheel_inputs/eta", result.eta, units="m" if direction == "vertical" else "m, rad",
-             description=inputs, direction=direction, axle_positions_m=result.system["axle_positions_m"])
-    _dataset(g, "wheel_inputs/eta_dot", result.eta_dot, description="time derivative of eta",
-             units="m/s" if direction == "vertical" else "m/s, rad/s", direction=direction)
-    for key, units, what in (("acc", "m/s^2", "acceleration"), ("disp", "m", "displacement")):
-        _dataset(g, f"outputs/{key}", result.acc if key == "acc" else result.disp, units=units,
-                 description=f"{direction} car-body {what} at the points", direction=direction,
-                 positions_m=result.positions,
-                 position_names=[str(p) for p in spec.points], fs=1.0 / spec.dt)
-    if result.q is not None:
-        _dataset(g, "states/q", result.q, units="m or rad", dof_labels=result.system["dof_labels"])
+    if store != "summary":
+        digest.dataset(g, "time", result.t, units="s",
+                       description="time from the end of the settling period")
+        inputs = ("track elevation under wheelsets 1-4 (front first)" if direction == "vertical" else
+                  "alignment [m] and cross-level [rad] under wheelsets 1-4, interleaved (front first)")
+        digest.dataset(g, "wheel_inputs/eta", result.eta, compress=histories,
+                       units="m" if direction == "vertical" else "m, rad", description=inputs,
+                       direction=direction, axle_positions_m=result.system["axle_positions_m"])
+        digest.dataset(g, "wheel_inputs/eta_dot", result.eta_dot, compress=histories,
+                       description="time derivative of eta",
+                       units="m/s" if direction == "vertical" else "m/s, rad/s", direction=direction)
+        for key, units, what in (("acc", "m/s^2", "acceleration"), ("disp", "m", "displacement")):
+            digest.dataset(g, f"outputs/{key}", result.acc if key == "acc" else result.disp,
+                           compress=histories, units=units,
+                           description=f"{direction} car-body {what} at the points",
+                           direction=direction, positions_m=result.positions,
+                           position_names=[str(p) for p in spec.points], fs=1.0 / spec.dt)
+    if store == "all" and result.q is not None:
+        digest.dataset(g, "states/q", result.q, compress=histories, units="m or rad",
+                       dof_labels=result.system["dof_labels"])
     rows = np.array([(r["position"], r["x_m"], r["direction"], r["method"], r["mean"], r["max"],
                       r["p95"], r["block_s"]) for r in result.ride_indices],
                     dtype=[("position", "S32"), ("x_m", "f8"), ("direction", "S16"),
                            ("method", "S16"), ("mean", "f8"), ("max", "f8"), ("p95", "f8"),
                            ("block_s", "f8")])
-    _dataset(g, "ride_index", rows, description="Sperling Wz over blocks: mean, max and 95th percentile",
-             block_values_json=_json.dumps([r["values"] for r in result.ride_indices]))
-    g.attrs["checksum_sha256"] = _digest(g)
+    digest.dataset(g, "ride_index", rows,
+                   description="Sperling Wz over blocks: mean, max and 95th percentile",
+                   block_values_json=_json.dumps([r["values"] for r in result.ride_indices]))
+    g.attrs["checksum_sha256"] = digest.hexdigest(g)
 
 
 def _land_run(h5, name):
@@ -291,8 +359,6 @@ def _land_run(h5, name):
         del h5[f"runs/{name}"]
     h5.move(f"_partial/{name}", f"runs/{name}")
     del h5["_partial"]
-    _write_summary(h5)
-    h5.flush()
 
 
 def _canon(value) -> bytes:
@@ -308,20 +374,25 @@ def _digest(group) -> str:
     """SHA-256 of a run group: its attributes (but the checksum) and every dataset with its attributes."""
     import h5py
 
-    h = _hashlib.sha256()
-
-    def attrs(obj):
-        for k in sorted(obj.attrs):
-            if k != "checksum_sha256":
-                h.update(k.encode() + b"=" + _canon(obj.attrs[k]) + b";")
-
-    attrs(group)
     names = []
     group.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
-    for n in sorted(names):
-        d = group[n]
-        h.update(b"dataset " + n.encode() + b":" + _canon(d[()]))
-        attrs(d)
+    return _digest_of(dict(group.attrs), {n: (group[n][()], dict(group[n].attrs)) for n in names})
+
+
+def _digest_of(group_attrs: dict, datasets: dict) -> str:
+    """SHA-256 of a group's attributes and of ``datasets`` (name -> (value, attributes))."""
+    h = _hashlib.sha256()
+
+    def attrs(a):
+        for k in sorted(a):
+            if k != "checksum_sha256":
+                h.update(k.encode() + b"=" + _canon(a[k]) + b";")
+
+    attrs(group_attrs)
+    for n in sorted(datasets):
+        value, a = datasets[n]
+        h.update(b"dataset " + n.encode() + b":" + _canon(value))
+        attrs(a)
     return h.hexdigest()
 
 
@@ -393,8 +464,7 @@ def _summary_rows(h5, damaged=None) -> list[dict]:
     return out
 
 
-def _write_summary(h5):
-    rows = _summary_rows(h5, damaged={})
+def _write_summary(h5, rows):
     if "summary" in h5:
         del h5["summary"]
     data = np.array([tuple(r[k] for k, _ in _SUMMARY_FIELDS) for r in rows], dtype=list(_SUMMARY_FIELDS))
@@ -430,6 +500,24 @@ def _reading(path):
 def _check_format(path):
     with _reading(path):
         pass
+
+
+def _check_level(path, store):
+    """A resumed file keeps one store level (files older than the levels stored "outputs", or
+    "all" where a run holds every DOF)."""
+    with _reading(path) as h5:
+        have = _text(h5.attrs.get("store", ""))
+        if not have:
+            have = "all" if any("states" in g for _, g in _run_groups(h5)) else DEFAULT_STORE
+    if have != store:
+        raise InputError(f"{_os.fspath(path)} stores its runs at level {have!r}; resume it with "
+                         f"--store {have} (not {store}), or write the new runs to another file")
+
+
+def file_store_level(path) -> str:
+    """The store level of a result file ("outputs" for files written before there were levels)."""
+    with _reading(path) as h5:
+        return _text(h5.attrs.get("store", DEFAULT_STORE))
 
 
 def read_summary(path, damaged=None) -> list[dict]:
@@ -493,6 +581,10 @@ def read_run(path, name) -> dict:
         out = {k: (_text(v) if isinstance(v, (bytes, str)) else v) for k, v in g.attrs.items()}
         for k in ("spec_json", "vehicle_json", "track_json", "system_json", "ride_index_fd_json"):
             out[k[:-5]] = _json.loads(out.pop(k))
+        out.setdefault("store", DEFAULT_STORE)
+        if "outputs/acc" not in g:
+            raise InputError(f"{path}: run {name} holds no time histories (the file was written "
+                             f"with --store {out['store']}); run it again with --store outputs")
         out["time"] = g["time"][()]
         out["eta"] = g["wheel_inputs/eta"][()]
         out["eta_dot"] = g["wheel_inputs/eta_dot"][()]

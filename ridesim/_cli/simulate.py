@@ -8,7 +8,8 @@ import sys
 
 
 def register(sub):
-    from ..simulation import DEFAULT_DURATION, DEFAULT_TRACK
+    from ..simulation import DEFAULT_DURATION, DEFAULT_TRACK, REALISATIONS
+    from ..store import COMPRESSIONS, STORE_LEVELS
 
     p = sub.add_parser(
         "simulate", help="ride index of the coach over a track at the trial speeds (the main job)",
@@ -37,7 +38,23 @@ def register(sub):
     p.add_argument("--method", default="spectral", help="ride-index method(s), comma separated (default spectral)")
     p.add_argument("--criteria", choices=("rdso", "lhb"), default="rdso", help="verdict scale (default rdso)")
     p.add_argument("--equipment", choices=("elastic", "rigid", "none"), help="override the equipment mounting")
-    p.add_argument("--all-dofs", action="store_true", help="also store every DOF's time history")
+    p.add_argument("--realisation", choices=REALISATIONS, default=REALISATIONS[0],
+                   help="how a spectrum becomes wheel inputs: wheel-fft (default: synthesised on "
+                        "the time grid at each wheelset) or profile (a profile realised along the "
+                        "track and splined under the wheels, the default of ridesim 0.1)")
+    p.add_argument("--store", choices=STORE_LEVELS, default=None,
+                   help="what each run stores: summary (ride indices with every block value), "
+                        "outputs (default: adds the time histories of the car-body outputs and "
+                        "the wheel inputs) or all (adds every DOF)")
+    p.add_argument("--all-dofs", action="store_true", help="the same as --store all")
+    p.add_argument("--compression", choices=COMPRESSIONS, default="none",
+                   help="compression of the time histories: none (default) or gzip (deflate "
+                        "level 1 after shuffle: about 20 %% smaller, several times slower to write)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="run the batches on a Dask cluster of N worker processes on this machine")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the batches on the workers of a running Dask scheduler "
+                        "(e.g. tcp://host:8786, one started by dask-jobqueue)")
     p.add_argument("--out", default="ridesim-results.h5", metavar="FILE.h5", help="result file (default ridesim-results.h5)")
     p.add_argument("--resume", action="store_true", help="add only the runs missing from an existing --out file")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
@@ -87,6 +104,18 @@ def run(args) -> int:
         raise InputError(f"--profile {args.profile} and --track {args.track} exclude each other: a "
                          "run follows a measured profile or a spectrum, not both")
     track = args.track or DEFAULT_TRACK
+    if args.all_dofs and args.store not in (None, "all"):
+        raise InputError(f"--all-dofs stores every DOF, --store {args.store} does not: give one of them")
+    store_level = "all" if args.all_dofs else (args.store or "outputs")
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers {args.workers}: give a whole number of worker processes >= 1")
+    if args.workers is not None and args.scheduler is not None:
+        raise InputError("--workers and --scheduler exclude each other: --workers starts a cluster "
+                         "on this machine, --scheduler uses a running one")
+    if args.workers is not None or args.scheduler is not None:
+        from ..cluster import _distributed
+
+        _distributed()   # named before anything is computed or written if it is missing
     _checks.output_path(args.plot, "--plot")
     _checks.output_path(args.out, "--out")
     speeds = _checks.speeds(args.speeds)
@@ -137,7 +166,8 @@ def run(args) -> int:
                                          profile=args.profile, speed_kmh=v, duration=durations[v],
                                          dt=args.dt, seed=args.seed + k, band=band, points=points,
                                          methods=methods, equipment=args.equipment,
-                                         keep_states=args.all_dofs, direction=d))
+                                         keep_states=store_level == "all", direction=d,
+                                         realisation=args.realisation))
     import os
 
     batch = int(os.environ.get("RIDESIM_BATCH", "8"))  # runs per compiled call (tests use 1)
@@ -147,7 +177,10 @@ def run(args) -> int:
         print(f"ridesim simulate: {len(specs)} runs, estimated {duration_text(seconds)} of computing",
               file=sys.stderr)
     command = "ridesim " + " ".join(shlex.quote(a) for a in (args._argv or []))
-    with ResultFile(args.out, overwrite=args.overwrite, resume=args.resume) as store:
+    from ..cluster import executor
+
+    with ResultFile(args.out, overwrite=args.overwrite, resume=args.resume, store=store_level,
+                    compression=args.compression) as store:
         for name, why in sorted(store.damaged.items()):
             print(f"resume: run {name} in {args.out} is damaged ({why}); it is computed again",
                   file=sys.stderr)
@@ -156,8 +189,14 @@ def run(args) -> int:
         if args.resume and len(todo) < len(specs):
             print(f"resume: {len(specs) - len(todo)} of {len(specs)} runs already in {args.out}",
                   file=sys.stderr)
-        run_sweep(todo, on_result=lambda r: store.write_run(r, command), progress=_Progress(),
-                  batch=batch, keep=False)
+        with executor(args.workers, args.scheduler) as ex:
+            try:
+                run_sweep(todo, on_result=lambda r: store.write_run(r, command),
+                          progress=_Progress(), batch=batch, keep=False, executor=ex)
+            except RuntimeError as exc:   # the executor lost a batch for good
+                written = len(store.keys()) - len(done_keys)
+                raise InputError(f"{exc}; {written} runs were written to {args.out}: "
+                                 "run the same command with --resume to compute the rest") from None
 
     from ..store import read_summary
 
@@ -186,7 +225,8 @@ def run(args) -> int:
             print(f"{r['speed_kmh']:7.0f} {r['load']:<7} {r['position']:<12} {r['x_m']:6.2f} {r['method']:<9} "
                   f"{r['ride_index']:6.2f} {r['max']:7.2f} {fd}  {r['verdict']}")
         print()
-    print(f"time histories and parameters written to {args.out} (see `ridesim info {args.out}`)")
+    what = "ride indices and parameters" if store_level == "summary" else "time histories and parameters"
+    print(f"{what} written to {args.out} (see `ridesim info {args.out}`)")
     return 0
 
 

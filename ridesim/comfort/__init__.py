@@ -33,11 +33,11 @@ from ._common import EN12299_WEIGHTING, ISO2631_WEIGHTING  # noqa: F401
 from .criteria import criteria, rating  # noqa: F401
 from .en12299 import (EN12299Result, en12299_continuous, en12299_mean_comfort,  # noqa: F401
                       iso2631_rms, weighted_rms_blocks)
-from .sperling import (SPERLING_METHODS, SperlingResult, sperling, sperling_from_psd,  # noqa: F401
-                       sperling_piecewise, sperling_sine)
+from .sperling import (SPERLING_METHODS, SperlingResult, sperling, sperling_each,  # noqa: F401
+                       sperling_from_psd, sperling_piecewise, sperling_sine)
 from .sperling import _wz_from_weighted_mean_square  # noqa: F401 (used by ridesim.design)
 
 __all__ = ["EN12299_WEIGHTING", "ISO2631_WEIGHTING", "SPERLING_METHODS", "EN12299Result",
            "SperlingResult", "criteria", "rating", "en12299_continuous", "en12299_mean_comfort",
-           "iso2631_rms", "weighted_rms_blocks", "sperling", "sperling_from_psd",
+           "iso2631_rms", "weighted_rms_blocks", "sperling", "sperling_each", "sperling_from_psd",
            "sperling_piecewise", "sperling_sine"]

@@ -149,6 +149,8 @@ def _per_line(blocks, fs, direction, band):
 #: one more entry here. "peak": the peak-count form of Indian Railways practice
 #: (:mod:`ridesim.peak`).
 SPERLING_METHODS = {"spectral": _spectral, "per-line": _per_line, "peak": peak.block_values}
+#: Methods that filter a record's blocks as one joined signal (evaluated record by record).
+RECORD_METHODS = {"peak"}
 
 
 @dataclass(frozen=True)
@@ -246,17 +248,41 @@ def sperling(acc, fs, direction="vertical", method="spectral", block=5.0, band=(
     leak less but weights the block ends down, so that short events near block boundaries count
     less; non-overlapping blocks are what the 5 s Sperling practice of peer codes uses.
     """
+    return _evaluate([acc], fs, direction, method, block, band, percentile)[0]
+
+
+def sperling_each(acc, fs, direction="vertical", method="spectral", block=5.0, band=(0.5, 30.0),
+                  percentile=95.0) -> list:
+    """:func:`sperling` of each row of ``acc`` (channels, samples), all blocks of all channels
+    evaluated in one call of the method; each result equals the channel's own :func:`sperling`."""
+    acc = np.asarray(acc, dtype=float)
+    if acc.ndim != 2 or acc.shape[0] == 0:
+        raise InputError(f"acceleration must be a 2-D array (channels, samples), got shape {acc.shape}")
+    return _evaluate(list(acc), fs, direction, method, block, band, percentile)
+
+
+def _evaluate(records, fs, direction, method, block, band, percentile) -> list:
     weighting.check_direction(direction)
     if method not in SPERLING_METHODS:
         raise InputError(f"Sperling method {method!r} is unknown; use one of "
                          f"{', '.join(SPERLING_METHODS)}")
-    x, fs = _check_signal(acc, fs)
+    checked = [_check_signal(a, fs) for a in records]
+    fs = checked[0][1]
     lo, hi = _check_band(band, fs)
     if not 0 <= float(percentile) <= 100:
         raise InputError(f"percentile {percentile!r} must be between 0 and 100")
-    blocks = _blocks(x, fs, block)
-    values = np.asarray(SPERLING_METHODS[method](blocks, fs, direction, (lo, hi)), dtype=float)
-    return SperlingResult(values=values, max=float(values.max()), mean=float(values.mean()),
-                          percentile_value=float(np.percentile(values, percentile)),
-                          percentile=float(percentile), method=method, direction=direction,
-                          block=blocks.shape[1] / fs, band=(lo, hi), fs=fs)
+    blocks = [_blocks(x, fs, block) for x, _ in checked]
+    evaluate = SPERLING_METHODS[method]
+    if method in RECORD_METHODS:
+        per_record = [evaluate(b, fs, direction, (lo, hi)) for b in blocks]
+    else:   # blocks are independent: every channel's blocks in one call
+        values = evaluate(np.concatenate(blocks), fs, direction, (lo, hi))
+        per_record = np.split(values, np.cumsum([b.shape[0] for b in blocks])[:-1])
+    out = []
+    for v in per_record:
+        v = np.asarray(v, dtype=float)
+        out.append(SperlingResult(values=v, max=float(v.max()), mean=float(v.mean()),
+                                  percentile_value=float(np.percentile(v, percentile)),
+                                  percentile=float(percentile), method=method, direction=direction,
+                                  block=blocks[0].shape[1] / fs, band=(lo, hi), fs=fs))
+    return out

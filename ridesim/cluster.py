@@ -1,0 +1,71 @@
+"""Executors for distributed sweeps: a Dask cluster on this machine or an existing scheduler.
+
+:func:`ridesim.sweep.run_sweep` takes any :class:`concurrent.futures.Executor`; this module makes
+the Dask one for the command line (``ridesim simulate --workers N`` / ``--scheduler ADDRESS``).
+Dask (``dask.distributed``) is the engine: its scheduler places the batches, moves the results
+back and reschedules the tasks of a worker that dies. It is an optional dependency (the ``dask``
+extra, also part of ``test``), imported only here and only when asked for.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+
+from .errors import InputError
+
+#: The extra that installs dask.distributed.
+EXTRA = 'pip install -e ".[dask]"  (or: pip install "distributed>=2024.1")'
+
+#: Environment of the worker processes of a local cluster: the compiled kernel and the FFTs use
+#: one thread in each worker, since the workers already occupy the cores.
+WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+              "MKL_NUM_THREADS": "1"}
+
+
+def _distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise InputError(f"--workers and --scheduler need dask.distributed, which is not "
+                         f"installed: {EXTRA}") from None
+    return distributed
+
+
+@contextmanager
+def executor(workers: int | None = None, scheduler: str | None = None):
+    """A ``concurrent.futures.Executor`` backed by Dask, or None when neither is given.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Start a ``distributed.LocalCluster`` of this many worker processes (one thread each,
+        loopback only, no dashboard) for the duration of the block.
+    scheduler : str, optional
+        Address of a running Dask scheduler (``tcp://host:8786``, a scheduler file's address, a
+        dask-jobqueue cluster's ``scheduler_address``); its workers must have ridesim installed.
+    """
+    if workers is not None and scheduler is not None:
+        raise InputError("--workers and --scheduler exclude each other: --workers starts a cluster "
+                         "on this machine, --scheduler uses a running one")
+    if workers is None and scheduler is None:
+        yield None
+        return
+    distributed = _distributed()
+    if workers is not None:
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise InputError(f"--workers {workers!r}: give a whole number of worker processes >= 1")
+        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                           host="127.0.0.1", dashboard_address=None,
+                                           env=dict(WORKER_ENV))
+        try:
+            with distributed.Client(cluster) as client:
+                yield client.get_executor()
+        finally:
+            cluster.close()
+        return
+    try:
+        client = distributed.Client(scheduler, timeout="20s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+    with client:
+        yield client.get_executor()

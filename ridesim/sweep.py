@@ -1,0 +1,309 @@
+"""Sweeps: many runs in batches through the compiled integrator, here or on an executor.
+
+The stages of a sweep, each a function of its own so that its cost shows in the code and in
+:class:`SweepTimes`:
+
+1. :func:`plan` groups the runs into :class:`Batch` es: runs that share a system (vehicle, load,
+   equipment, direction, and for the lateral direction the speed) and a time grid, at most
+   ``batch`` of them. A batch is the unit of work, here and on a cluster.
+2. :func:`run_batch` does everything for one batch and is the only function a worker runs:
+   :func:`prepare` each run (system, evaluation points, track inputs: a :class:`PreparedRun`),
+   :func:`step` them together through :func:`ridesim.integrate.newmark_batch`, and
+   :func:`evaluate` each (ride index per point and method, the frequency-domain check from the
+   cached response of :mod:`ridesim.frequency`, the :class:`~ridesim.simulation.RunResult`).
+3. :func:`run_sweep` runs the batches one after the other, or submits them to any
+   :class:`concurrent.futures.Executor` (a Dask ``Client.get_executor()``, a standard-library
+   pool) and hands each result to ``on_result`` in the order the batches complete, in the one
+   process that called it (where the HDF5 file is written).
+
+A batch gives bit-identical results wherever it runs: the same function, on the same runs.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import FIRST_COMPLETED, wait
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InputError, ParameterError
+from .simulation import (RunResult, RunSpec, _check_spec, _fd_ride_index, _positions, _system_for,
+                         _track_inputs)
+
+#: Stages timed by :class:`SweepTimes`, in the order a batch passes them.
+STAGES = ("prepare", "inputs", "kernel", "comfort", "fd", "results")
+
+
+@dataclass
+class SweepTimes:
+    """Seconds spent in each stage (summed over batches, wherever they ran) and the work done."""
+
+    seconds: dict = field(default_factory=lambda: dict.fromkeys(STAGES, 0.0))
+    runs: int = 0
+    run_steps: int = 0
+
+    def add(self, other: "SweepTimes"):
+        for k, v in other.seconds.items():
+            self.seconds[k] = self.seconds.get(k, 0.0) + v
+        self.runs += other.runs
+        self.run_steps += other.run_steps
+
+    def total(self) -> float:
+        return float(sum(self.seconds.values()))
+
+
+class _Clock:
+    def __init__(self, times: SweepTimes):
+        self.times, self.t = times, time.perf_counter()
+
+    def lap(self, stage: str):
+        now = time.perf_counter()
+        self.times.seconds[stage] += now - self.t
+        self.t = now
+
+
+@dataclass(frozen=True)
+class Batch:
+    """Runs stepped together: their positions in the sweep and their definitions."""
+
+    indices: tuple
+    specs: tuple
+
+
+@dataclass
+class PreparedRun:
+    """A run ready to be stepped: its system, evaluation points and track inputs."""
+
+    spec: RunSpec
+    vehicle: object          #: ridesim.vehicle.Vehicle (equipment override applied)
+    system: object           #: ridesim.system.LinearSystem
+    positions: np.ndarray    #: evaluation points [m from the front end]
+    inputs: object           #: ridesim.excitation.WheelInputs over settle + duration
+    spectrum: object         #: the Spectrum (or lateral spectra by component), None if measured
+    track: dict              #: the track's description for the result
+
+
+@dataclass
+class BatchOutcome:
+    """What :func:`run_batch` returns: the results (in the batch's order) and its stage times."""
+
+    indices: tuple
+    results: list
+    times: SweepTimes
+
+
+def _group_key(s: RunSpec) -> tuple:
+    nt = int(round((s.settle + s.duration) / s.dt)) + 1
+    lateral_speed = s.speed_kmh if s.direction == "lateral" else None  # one system per speed
+    return (s.vehicle, s.load, s.equipment, s.direction, lateral_speed, s.dt, nt, s.keep_states)
+
+
+def plan(specs, batch: int = 8) -> list:
+    """The batches of a sweep: runs of the same group (see the module), ``batch`` at a time."""
+    groups: dict = {}
+    for i, s in enumerate(specs):
+        groups.setdefault(_group_key(s), []).append(i)
+    out = []
+    for idx in groups.values():
+        for start in range(0, len(idx), batch):
+            chunk = tuple(idx[start:start + batch])
+            out.append(Batch(indices=chunk, specs=tuple(specs[i] for i in chunk)))
+    return out
+
+
+def prepare(spec: RunSpec, systems: dict) -> PreparedRun:
+    """System (cached in ``systems``), points and track inputs of one run."""
+    vehicle, system = _system_for(spec, systems)
+    x = _positions(spec, vehicle, system)
+    inputs, spectrum, _profile, track = _track_inputs(spec, system)
+    return PreparedRun(spec=spec, vehicle=vehicle, system=system, positions=x, inputs=inputs,
+                       spectrum=spectrum, track=track)
+
+
+def step(runs: list, on_chunk=None):
+    """Step prepared runs of one batch together (they share their system and evaluation points)."""
+    from .integrate import newmark_batch
+
+    system = runs[0].system
+    G = system.output_matrix(runs[0].positions)
+    if any(not np.array_equal(system.output_matrix(r.positions), G) for r in runs[1:]):
+        raise InputError("runs batched together must share their evaluation points")
+    etas = np.stack([r.inputs.eta for r in runs])
+    eta_dots = np.stack([r.inputs.eta_dot for r in runs])
+    return G, newmark_batch(system, etas, eta_dots, runs[0].spec.dt, outputs=G, initial="static",
+                            disp_vel=True, keep_states=runs[0].spec.keep_states, on_chunk=on_chunk)
+
+
+def ride_indices(run: PreparedRun, acc: np.ndarray) -> list:
+    """Ride index of every point and method of a run from its evaluated accelerations (p, nt)."""
+    from .comfort import sperling_each
+
+    s = run.spec
+    out = []
+    for method in s.methods:
+        for p, (name, sp) in enumerate(zip(s.points, sperling_each(acc, 1.0 / s.dt,
+                                                                   direction=s.direction,
+                                                                   method=method, block=s.block))):
+            out.append(dict(position=str(name), x_m=float(run.positions[p]), direction=s.direction,
+                            method=method, max=float(sp.max), mean=float(sp.mean),
+                            p95=float(sp.percentile_value), block_s=float(sp.block),
+                            values=[float(v) for v in sp.values]))
+    return out
+
+
+def fd_ride_index(run: PreparedRun, G) -> dict:
+    """Frequency-domain Wz at each point (named-spectrum runs; {} for a measured profile)."""
+    s = run.spec
+    if run.spectrum is None:
+        return {}
+    lateral = s.direction == "lateral"
+    band = s.band or (run.spectrum["alignment"] if lateral else run.spectrum).default_band
+    return _fd_ride_index(run.system, G, run.positions, s.points, run.spectrum, band,
+                          s.speed_kmh / 3.6, direction=s.direction)
+
+
+def run_batch(batch: Batch, on_chunk=None, systems: dict | None = None) -> BatchOutcome:
+    """Everything for one batch, from the run definitions to the results (see the module)."""
+    times = SweepTimes()
+    clock = _Clock(times)
+    systems = {} if systems is None else systems
+    for s in batch.specs:
+        _system_for(s, systems)
+    clock.lap("prepare")
+    runs = [prepare(s, systems) for s in batch.specs]
+    clock.lap("inputs")
+    G, res = step(runs, on_chunk)
+    clock.lap("kernel")
+    vehicle_dicts: dict = {}
+    results = []
+    for r, run in enumerate(runs):
+        s = run.spec
+        k0 = int(round(s.settle / s.dt))
+        acc = np.ascontiguousarray(res.acc[r][:, k0:])
+        ri = ride_indices(run, acc)
+        clock.lap("comfort")
+        fd = fd_ride_index(run, G)
+        clock.lap("fd")
+        vid = id(run.vehicle)
+        if vid not in vehicle_dicts:
+            vehicle_dicts[vid] = run.vehicle.to_dict()
+        system = run.system
+        inputs = run.inputs
+        results.append(RunResult(
+            spec=s, t=inputs.t[k0:] - inputs.t[k0], eta=inputs.eta[:, k0:],
+            eta_dot=inputs.eta_dot[:, k0:], acc=acc, disp=np.ascontiguousarray(res.disp[r][:, k0:]),
+            positions=run.positions, ride_indices=ri, ride_index_fd=fd,
+            vehicle=vehicle_dicts[vid], track=run.track,
+            system=dict(EI_Nm2=system.meta.get("EI"), calibration=system.meta.get("calibration"),
+                        direction=s.direction, input_labels=list(system.input_labels),
+                        dof_labels=list(system.dof_labels),
+                        axle_positions_m=[float(v) for v in system.input_positions]),
+            q=None if res.q is None else res.q[r][:, k0:]))
+        clock.lap("results")
+    times.runs = len(runs)
+    times.run_steps = int(sum(r.inputs.t.size for r in runs))
+    return BatchOutcome(indices=batch.indices, results=results, times=times)
+
+
+#: Exceptions that are the runs' own fault: never retried (a retry would fail the same way).
+_INPUT_ERRORS = (InputError, ParameterError)
+
+
+def run_sweep(specs, on_result=None, progress=None, batch: int = 8, keep: bool = True,
+              executor=None, times: SweepTimes | None = None, retries: int = 2) -> list:
+    """Run a list of :class:`~ridesim.simulation.RunSpec`; call ``on_result(result)`` as each
+    run completes.
+
+    Runs of the same vehicle, load and length are stepped together through
+    :func:`ridesim.integrate.newmark_batch` (up to ``batch`` at a time); each is bit-identical to a
+    single run.
+
+    Parameters
+    ----------
+    specs : iterable of RunSpec
+    on_result : callable, optional
+        Called with each :class:`~ridesim.simulation.RunResult` in this process, as its batch
+        completes (in completion order with an executor).
+    progress : callable, optional
+        ``progress(done, total)`` as the runs are stepped (``done`` counts runs; it is fractional
+        while a batch is part-way, serially) and after each batch.
+    batch : int
+        Runs per batch (the unit of work).
+    keep : bool
+        Return the results (in the order of ``specs``); with False the list holds None, so that
+        a long sweep written run by run through ``on_result`` keeps no time histories in memory.
+    executor : concurrent.futures.Executor, optional
+        Run the batches there: ``distributed.Client(...).get_executor()`` (a Dask cluster), or a
+        standard-library pool. Without it the batches run here, one after the other.
+    times : SweepTimes, optional
+        Receives the seconds of each stage, summed over the batches.
+    retries : int
+        Times a batch is submitted again after it failed for a reason other than its input (a
+        worker that died, a lost connection). Dask itself already reschedules the tasks of a
+        worker that dies; this covers executors that do not.
+
+    Returns
+    -------
+    list
+        The results, or None for each with ``keep=False``.
+    """
+    specs = list(specs)
+    for s in specs:
+        _check_spec(s)
+    batches = plan(specs, batch)
+    results: list = [None] * len(specs)
+    total = len(specs)
+    done = 0
+    if progress:
+        progress(0, total)
+
+    def deliver(outcome: BatchOutcome):
+        nonlocal done
+        if times is not None:
+            times.add(outcome.times)
+        for i, result in zip(outcome.indices, outcome.results):
+            if on_result is not None:
+                on_result(result)
+            results[i] = result if keep else None
+        done += len(outcome.indices)
+        if progress:
+            progress(done, total)
+
+    if executor is None:
+        systems: dict = {}
+        for b in batches:
+            on_chunk = None
+            if progress:
+                def on_chunk(fraction, base=done, size=len(b.indices)):
+                    progress(base + fraction * size, total)
+            deliver(run_batch(b, on_chunk, systems))
+        return results
+    _run_on(executor, batches, deliver, retries)
+    return results
+
+
+def _run_on(executor, batches, deliver, retries):
+    """Submit every batch, deliver each outcome as it completes, resubmit a batch whose worker
+    failed (up to ``retries`` times); on an input error cancel the rest and raise it."""
+    pending = {executor.submit(run_batch, b): (b, 0) for b in batches}
+    try:
+        while pending:
+            finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+            for fut in finished:
+                b, tries = pending.pop(fut)
+                try:
+                    outcome = fut.result()
+                except _INPUT_ERRORS:
+                    raise
+                except Exception as exc:
+                    if tries >= retries:
+                        raise RuntimeError(f"a batch of {len(b.indices)} runs failed {tries + 1} "
+                                           f"times on the executor ({type(exc).__name__}: {exc})"
+                                           ) from exc
+                    pending[executor.submit(run_batch, b)] = (b, tries + 1)
+                    continue
+                deliver(outcome)
+    finally:
+        for fut in pending:
+            fut.cancel()
