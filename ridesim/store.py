@@ -160,6 +160,11 @@ class ResultFile:
         Replace an existing file (it is replaced when the first run lands, not before).
     resume : bool
         Add to an existing file; runs already complete and undamaged are kept (:meth:`keys`).
+    store : {"summary", "outputs", "all"}, optional
+        What each run stores (:data:`STORE_LEVELS`); a resumed file must keep its level. Default:
+        "outputs", and "all" for a run whose result kept every DOF.
+    compression : {"none", "gzip"}
+        Compression of the time histories (:data:`COMPRESSIONS`).
 
     Raises
     ------
@@ -169,14 +174,14 @@ class ResultFile:
     """
 
     def __init__(self, path, overwrite: bool = False, resume: bool = False,
-                 store: str = DEFAULT_STORE, compression: str = "none"):
+                 store: str | None = None, compression: str = "none"):
         self.path = _os.fspath(path)
         self._lock = None
         self._staged = None
         self.damaged: dict = {}   #: run name -> why it is damaged (found on resume; recomputed)
         self._keys: set = set()
         self._rows: dict = {}     #: run name -> its summary rows (the /summary table)
-        if store not in STORE_LEVELS:
+        if store is not None and store not in STORE_LEVELS:
             raise InputError(f"--store {store}: choose one of {', '.join(STORE_LEVELS)}")
         if compression not in COMPRESSIONS:
             raise InputError(f"--compression {compression}: choose one of {', '.join(COMPRESSIONS)}")
@@ -199,7 +204,8 @@ class ResultFile:
         resuming = exists and resume
         if resuming:
             _check_format(self.path)
-            _check_level(self.path, store)
+            if store is not None:
+                _check_level(self.path, store)
         self._lock = _WriterLock(self.path)
         try:
             if resuming:
@@ -219,7 +225,8 @@ class ResultFile:
                 self._staged = self.path + ".tmp"
                 with _h5(self._staged, "w") as h5:
                     h5.attrs.update(format=FORMAT, format_version=FORMAT_VERSION,
-                                    software_version=_version(), created_utc=_now(), store=store)
+                                    software_version=_version(), created_utc=_now(),
+                                    store=store or DEFAULT_STORE)
                     h5.create_group("runs")
         except BaseException:
             self.close()
@@ -256,14 +263,17 @@ class ResultFile:
             raise RuntimeError("write_run on a closed ResultFile")
         target = self._staged or self.path
         name = result.spec.name()
+        # store=None (the API's default): "all" for a run that kept its states, else "outputs"
+        store = self.store or ("all" if result.q is not None else DEFAULT_STORE)
         with _signals_held():
             with _h5(target, "a") as h5:
-                _stage_run(h5, result, command_line, self.store, self.compression)
+                _stage_run(h5, result, command_line, store, self.compression)
                 _land_run(h5, name)
                 self._rows[name] = _rows_of(name, h5[f"runs/{name}"])
                 _write_summary(h5, [r for n in sorted(self._rows) for r in self._rows[n]])
                 h5.attrs["format_version"] = FORMAT_VERSION  # a resumed version-1 file now holds v2 runs
-                h5.attrs["store"] = self.store
+                if self.store is not None or store == "all":
+                    h5.attrs["store"] = store
                 h5.flush()
             if self._staged is not None:
                 _os.replace(self._staged, self.path)
