@@ -29,10 +29,13 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every subcommand; with ``command``, only that one is built in full and the
+    others are listed with their one-line help (their options, and the modules they import to
+    describe them, are not needed to run ``command`` or to print ``ridesim --help``)."""
     parser = _Parser(
         prog="ridesim",
-        description="Ride-comfort simulation of railway passenger coaches (vertical, rigid-flexible).",
+        description="Ride-comfort simulation of railway passenger coaches: vertical (rigid-flexible car body) and lateral ride, hunting stability.",
     )
     parser.add_argument("--version", action="version", version=f"ridesim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -43,18 +46,30 @@ def build_parser() -> argparse.ArgumentParser:
             if exc.name == f"ridesim._cli.{name}":
                 continue  # subcommand not built yet
             raise
-        module.register(sub)
+        if command is None or name == command or not hasattr(module, "HELP"):
+            module.register(sub)
+        else:
+            sub.add_parser(name, help=module.HELP)
     return parser
+
+
+def _command(argv) -> str:
+    """The subcommand named by ``argv`` ("" for none, e.g. ``ridesim --help``)."""
+    for a in argv:
+        if not a.startswith("-"):
+            return a
+    return ""
 
 
 def main(argv=None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(_command(argv))
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, or a bad option (already reported)
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
-    args._argv = list(sys.argv[1:] if argv is None else argv)
+    args._argv = argv
     if getattr(args, "func", None) is None:
         parser.print_help()
         return 2

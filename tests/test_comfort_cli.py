@@ -97,3 +97,11 @@ def test_bad_records_give_one_line_errors(tmp_path, capsys, content, argv, messa
     assert main(["comfort", str(path)] + argv) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_the_parser_offers_exactly_the_sperling_methods():
+    """`ridesim comfort --method` lists the methods without importing them (fast --help)."""
+    from ridesim._cli.comfort import METHOD_NAMES
+    from ridesim.comfort import SPERLING_METHODS
+
+    assert METHOD_NAMES == tuple(SPERLING_METHODS)

@@ -20,9 +20,7 @@ import sys
 import warnings
 from pathlib import Path
 
-import numpy as np
 
-from .. import comfort, peak
 from ..errors import InputError
 
 #: Acceleration units accepted at the interface and their factor to [m/s^2].
@@ -38,10 +36,23 @@ _TIME_HINT = re.compile(r"time|zeit|stamp|date|clock", re.IGNORECASE)
 _AXIS = {"vertical": "z", "lateral": "y"}
 _SCALES = ("sperling", "rdso", "lhb")
 
+from .._lazy import LazyModule
+
+np = LazyModule("numpy")
+comfort = LazyModule("ridesim.comfort")
+peak = LazyModule("ridesim.peak")
+
+#: The Sperling methods offered by --method (the keys of ridesim.comfort.SPERLING_METHODS, written
+#: out so that building the parser does not import SciPy; a test keeps the two equal).
+METHOD_NAMES = ("spectral", "per-line", "peak")
+
+#: One line for `ridesim --help`.
+HELP = 'ride indices (Sperling, EN 12299, ISO 2631) of an acceleration record'
+
 
 def register(subparsers):
     p = subparsers.add_parser(
-        "comfort", help="ride indices (Sperling, EN 12299, ISO 2631) of an acceleration record",
+        "comfort", help=HELP,
         description=__doc__.split("\n\n")[1])
     p.add_argument("file", metavar="FILE",
                    help="CSV with a header row, or HDF5 as FILE.h5:/path/to/dataset")
@@ -58,7 +69,7 @@ def register(subparsers):
     p.add_argument("--direction", choices=("vertical", "lateral"), default=None,
                    help="direction of the record (default vertical; for a result file, each run's "
                         "own, or only the runs of this direction)")
-    p.add_argument("--method", choices=tuple(comfort.SPERLING_METHODS) + ("all",),
+    p.add_argument("--method", choices=METHOD_NAMES + ("all",),
                    default="spectral",
                    help="Sperling method (default spectral; per-line depends on --block; peak: "
                         "peak-count form of Indian Railways practice; all: the three side by side)")

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import json
 
+#: One line for `ridesim --help`.
+HELP = 'compare simulated ride indices with measured trial data'
+
 
 def register(sub):
-    p = sub.add_parser("compare", help="compare simulated ride indices with measured trial data",
+    p = sub.add_parser("compare", help=HELP,
                        description="Match the runs of a result file with measured ride indices "
                                    "(validation/trial-data.md) by speed, load, direction and "
                                    "position; report differences in index points and percent and "

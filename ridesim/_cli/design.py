@@ -8,12 +8,15 @@ from pathlib import Path
 
 from ..errors import InputError
 
+#: One line for `ridesim --help`.
+HELP = 'optimal equipment mounting (frequency, damping, position) for the lowest Wz'
+
 
 def register(sub):
     from ..design.core import DEFAULT_MAX_RELATIVE_RMS, DEFAULT_MAX_STATIC_DEFLECTION
 
     p = sub.add_parser(
-        "design", help="optimal equipment mounting (frequency, damping, position) for the lowest Wz",
+        "design", help=HELP,
         description="Choose the suspension frequency, damping and optionally the position of "
                     "underframe items for the lowest exact frequency-domain Sperling Wz over the "
                     "speeds, load cases and points, under static-deflection and rattle-space limits; "

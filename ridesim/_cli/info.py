@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import json
 
+#: One line for `ridesim --help`.
+HELP = 'list the runs of a result file and their ride indices'
+
 
 def register(sub):
-    p = sub.add_parser("info", help="list the runs of a result file and their ride indices")
+    p = sub.add_parser("info", help=HELP)
     p.add_argument("file", metavar="FILE.h5")
     p.add_argument("--json", action="store_true", help="print the summary table as JSON")
     p.add_argument("--run", metavar="NAME", help="one run: with --plot, its time histories and PSDs")

@@ -4,11 +4,16 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
+from .._lazy import LazyModule
+
+np = LazyModule("numpy")
+
+#: One line for `ridesim --help`.
+HELP = 'coupled vertical modes of car body, bogies and equipment'
 
 
 def register(sub):
-    p = sub.add_parser("modes", help="coupled vertical modes of car body, bogies and equipment",
+    p = sub.add_parser("modes", help=HELP,
                        description="Print the coupled vertical modes (undamped frequency, damped "
                                    "frequency and damping ratio, label) and the Den Hartog tuning of "
                                    "each equipment item on the first bending mode.")

@@ -6,13 +6,16 @@ import json
 import shlex
 import sys
 
+#: One line for `ridesim --help`.
+HELP = 'ride index of the coach over a track at the trial speeds (the main job)'
+
 
 def register(sub):
     from ..simulation import DEFAULT_DURATION, DEFAULT_TRACK, REALISATIONS
     from ..store import COMPRESSIONS, STORE_LEVELS
 
     p = sub.add_parser(
-        "simulate", help="ride index of the coach over a track at the trial speeds (the main job)",
+        "simulate", help=HELP,
         description="Run the coach over a random track at each speed, print the vertical and "
                     "lateral Sperling ride index at each evaluation point with the verdict, and "
                     "store every time history in an HDF5 file.")

@@ -10,10 +10,13 @@ DEFAULT_CONICITIES = "0.05,0.1,0.2,0.3"
 #: load, and the refinement adds about 15 per conicity.
 MAX_SPEEDS, MAX_CONICITIES, MAX_KMH = 1000, 20, 1500.0
 
+#: One line for `ridesim --help`.
+HELP = 'lateral stability: eigenvalues against speed, hunting critical speed'
+
 
 def register(sub):
     p = sub.add_parser(
-        "stability", help="lateral stability: eigenvalues against speed, hunting critical speed",
+        "stability", help=HELP,
         description="Eigenvalues of the lateral model against speed (modes labelled), the damping "
                     "of the least-damped mode, and the linear critical speed (where that damping "
                     "crosses zero) for each equivalent conicity, against the trial speeds "

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 
 from ..errors import InputError
 
@@ -19,9 +18,16 @@ _HELP = {
                   "(paper Fig. 11)", "suspension frequency [Hz]"),
 }
 
+from .._lazy import LazyModule
+
+np = LazyModule("numpy")
+
+#: One line for `ridesim --help`.
+HELP = "the paper's equipment studies and design advice"
+
 
 def register(sub):
-    p = sub.add_parser("study", help="the paper's equipment studies and design advice",
+    p = sub.add_parser("study", help=HELP,
                        description="Parameter studies of one underframe item on the car body "
                                    "(undamped modal solution) and the paper's design advice.")
     kinds = p.add_subparsers(dest="study", metavar="STUDY", required=True)

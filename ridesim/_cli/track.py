@@ -8,15 +8,20 @@ from __future__ import annotations
 
 import json
 
-from .. import track
 from ..errors import InputError
-from ..excitation import kmh_to_ms
+
+from .._lazy import LazyModule
+
+track = LazyModule("ridesim.track")
+
+#: One line for `ridesim --help`.
+HELP = 'realise a track irregularity spectrum or read a measured profile'
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "track",
-        help="realise a track irregularity spectrum or read a measured profile",
+        help=HELP,
         description="Write a seeded realisation of a vertical track-profile spectrum (or read and "
                     "filter a measured profile) and print its rms next to the rms the spectrum "
                     "predicts over the wavelength band. Known spectra: "
@@ -109,7 +114,7 @@ def run(args) -> int:
             notes.append(f"note: band {lo:g}-{hi:g} m reaches outside the {spectrum.valid_band[0]:g}-"
                          f"{spectrum.valid_band[1]:g} m the source states for {spectrum.name}")
     if args.speed is not None:
-        v = kmh_to_ms(args.speed)
+        v = args.speed / 3.6  # km/h to m/s
         if profile.band:
             summary["frequency_band_hz"] = [v / profile.band[1], v / profile.band[0]]
         summary["speed_ms"] = v
