@@ -406,5 +406,11 @@ def sweep_specs(vehicle="lhb-tare", loads=("tare",), speeds=DEFAULT_SPEEDS_KMH, 
             for load in loads for seed in seeds for v in speeds]
 
 
-# the sweep's stages live in ridesim.sweep; run_sweep stays importable from here
-from .sweep import run_sweep  # noqa: E402,F401
+def __getattr__(name):
+    """``run_sweep`` stays importable from here; the sweep's stages live in :mod:`ridesim.sweep`
+    (imported on first use: it imports this module)."""
+    if name == "run_sweep":
+        from .sweep import run_sweep
+
+        return run_sweep
+    raise AttributeError(f"module 'ridesim.simulation' has no attribute {name!r}")

@@ -296,3 +296,20 @@ def test_every_scale_has_a_source_and_unknown_scale_lists_names():
         assert scale["source"] and scale["kind"] in ("levels", "limits"), name
     with pytest.raises(InputError, match="sperling, rdso, lhb, en12299"):
         comfort.rating(3.0, "uic")
+
+
+@pytest.mark.parametrize("method", ["spectral", "per-line", "peak"])
+def test_sperling_each_equals_sperling_of_each_channel_bit_for_bit(method):
+    """The pipeline rates every point in one call; each channel's result must be its own."""
+    from ridesim.comfort import sperling_each
+
+    rng = np.random.default_rng(4)
+    acc = rng.standard_normal((3, 20000)) * np.array([[0.05], [0.1], [0.2]])
+    each = sperling_each(acc, 1000.0, method=method)
+    for row, res in zip(acc, each):
+        one = comfort.sperling(row, 1000.0, method=method)
+        np.testing.assert_array_equal(res.values, one.values)
+        assert (res.mean, res.max, res.percentile_value, res.block) == (one.mean, one.max,
+                                                                         one.percentile_value, one.block)
+    with pytest.raises(InputError, match="2-D array"):
+        sperling_each(acc[0], 1000.0)

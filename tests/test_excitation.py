@@ -133,3 +133,69 @@ def test_bad_arguments_raise(kwargs, msg):
     args = dict(profile=_Poly(), speed=30.0, axle_positions=AXLES, duration=1.0) | kwargs
     with pytest.raises(InputError, match=msg):
         wheel_inputs(**args)
+
+
+# ------------------------------------------------- wheel inputs synthesised on the time grid
+
+
+from ridesim.excitation import spectrum_wheel_inputs  # noqa: E402
+
+ORE = track.get_spectrum("ore-b176-high")
+
+
+def test_synthesis_is_reproducible_for_a_seed_and_differs_between_seeds():
+    a, info = spectrum_wheel_inputs(ORE, 40.0, AXLES, dt=1e-3, duration=10.0, band=(1, 100), seed=7)
+    b, _ = spectrum_wheel_inputs(ORE, 40.0, AXLES, dt=1e-3, duration=10.0, band=(1, 100), seed=7)
+    c, _ = spectrum_wheel_inputs(ORE, 40.0, AXLES, dt=1e-3, duration=10.0, band=(1, 100), seed=8)
+    np.testing.assert_array_equal(a.eta, b.eta)
+    np.testing.assert_array_equal(a.eta_dot, b.eta_dot)
+    assert np.max(np.abs(a.eta - c.eta)) > 1e-3
+    assert a.eta.shape == (4, 10001) and info["method"] == "wheel-fft"
+    # the section is longer than what the wheels run over, and at least ten longest wavelengths
+    assert info["period_m"] >= 40.0 * 10.0 + 17.46 and info["period_m"] >= 1000.0
+
+
+def test_each_wheelset_sees_the_profile_its_delay_later():
+    """eta_j(t) = z(s0 + V t - (x_j - x_1)): with wheelset offsets of whole time steps the rear
+    wheelsets repeat the front one exactly that many steps later (to rounding of the FFTs)."""
+    V, dt = 40.0, 1e-3
+    axles = 3.0 + V * dt * np.array([0, 64, 372, 436])      # 2.56, 14.88, 17.44 m behind
+    w, _ = spectrum_wheel_inputs(ORE, V, axles, dt=dt, duration=8.0, band=(1, 100), seed=3)
+    scale = np.max(np.abs(w.eta[0]))
+    for j, lag in enumerate((64, 372, 436)):
+        np.testing.assert_allclose(w.eta[j + 1, lag:], w.eta[0, :-lag], rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(w.eta_dot[j + 1, lag:], w.eta_dot[0, :-lag], rtol=0,
+                                   atol=1e-12 * np.max(np.abs(w.eta_dot[0])))
+    # the delay has the sign of the formula: the front wheelset leads
+    assert not np.allclose(w.eta[1, :-64], w.eta[0, 64:], atol=1e-3 * scale)
+
+
+def test_synthesised_eta_dot_is_the_time_derivative_of_eta():
+    """The trapezoid integral of eta_dot reproduces eta; its error is the rule's (dt^2 / 12 of
+    eta'''): measured 3.0e-4 of the rms at dt = 1 ms and 1/4.0017 of that at dt / 2: exactly
+    second order, which an eta_dot in error (a wrong factor, a lag) would not be."""
+    errs = []
+    for dt in (1e-3, 5e-4):
+        w, _ = spectrum_wheel_inputs(ORE, 40.0, AXLES, dt=dt, duration=5.0, band=(1, 100), seed=2)
+        integral = np.concatenate([[0.0], np.cumsum(0.5 * (w.eta_dot[0, 1:] + w.eta_dot[0, :-1]) * dt)])
+        errs.append(np.max(np.abs(w.eta[0] - w.eta[0, 0] - integral)) / np.std(w.eta[0]))
+    assert errs[0] < 4e-4
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.005)
+
+
+def test_synthesised_inputs_have_the_spectrum_s_mean_square():
+    """Each harmonic carries the power of its cell, so over the whole section the mean square is
+    the band integral of the spectrum (docs/references.md#track); over the 60 s the wheels see of
+    it, 16 seeds average within 2 % of it (measured 0.6 %)."""
+    band = (1.0, 100.0)
+    target = ORE.rms(band) ** 2
+    ms = [np.mean(np.square(spectrum_wheel_inputs(ORE, 44.0, AXLES, dt=1e-3, duration=60.0,
+                                                  band=band, seed=s)[0].eta[0])) for s in range(16)]
+    assert np.mean(ms) == pytest.approx(target, rel=0.02)
+
+
+def test_a_step_too_coarse_for_the_band_is_refused():
+    with pytest.raises(InputError, match=r"more than half.*shortest wavelength 1 m.*dt <= 0.01"):
+        spectrum_wheel_inputs(ORE, 50.0, AXLES, dt=0.02, duration=5.0, band=(1, 100), seed=1)
+    with pytest.raises(InputError, match="seed must be a non-negative integer"):
+        spectrum_wheel_inputs(ORE, 50.0, AXLES, dt=1e-3, duration=5.0, band=(1, 100), seed=-1)

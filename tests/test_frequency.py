@@ -150,3 +150,84 @@ def test_bad_arguments_are_rejected():
                         input_positions=np.zeros(1))
     with pytest.raises(InputError, match="singular"):
         frequency.response(free, [0.0], G)
+
+
+# ------------------------------------------------------------- modal superposition and the cache
+
+
+def _coach(direction="vertical"):
+    from ridesim.assembly import build_system
+
+    system = build_system("lhb-tare", direction=direction,
+                          speed=160 / 3.6 if direction == "lateral" else None)
+    return system, system.output_matrix(np.array([2.0, 11.77, 19.22]))
+
+
+@pytest.mark.parametrize("direction", ["vertical", "lateral"])
+def test_modal_response_equals_the_direct_solve(direction):
+    """The modal superposition that `response` uses agrees with one LU solve per frequency (the
+    definition of H) on the coach, symmetric (vertical) and not (lateral, creep terms): measured
+    5e-14 and 1e-13 of the largest response over 0.25-31 Hz."""
+    system, G = _coach(direction)
+    f = np.arange(0.25, 31.0, 0.005)
+    modal = frequency._modal(system, f, G)
+    direct = frequency._direct(system, f, G)
+    assert np.max(np.abs(modal - direct)) <= 1e-12 * np.max(np.abs(direct))
+    frequency.clear_cache()
+    H = frequency.response(system, f, G, "displacement")
+    np.testing.assert_array_equal(H, modal)   # the modal path was taken and passed its check
+
+
+def test_a_defective_system_falls_back_to_the_direct_solve():
+    """A critically damped oscillator has a repeated eigenvalue and no eigenbasis: the modal sum
+    is wrong there (checked below), the check at 9 frequencies sees it, and the direct solve is
+    used; the result is the closed-form transmissibility."""
+    m, k = 1.0, (2 * np.pi * 2.0) ** 2
+    c = 2 * np.sqrt(k * m)                         # critical damping: l = -w0 twice
+    s = sdof(m=m, k=k, c=c)
+    f = np.linspace(0.1, 10.0, 200)
+    modal = frequency._modal(s, f, np.ones((1, 1)))
+    direct = frequency._direct(s, f, np.ones((1, 1)))
+    assert modal is None or np.max(np.abs(modal - direct)) > 1e-6 * np.max(np.abs(direct))
+    frequency.clear_cache()
+    H = frequency.response(s, f, np.ones((1, 1)), "displacement")
+    np.testing.assert_array_equal(H, direct)
+    w = 2 * np.pi * f
+    np.testing.assert_allclose(H[:, 0, 0], (k + 1j * c * w) / (k - m * w**2 + 1j * c * w), rtol=1e-12)
+
+
+def test_the_cache_returns_exactly_the_uncached_values_and_never_a_stale_one():
+    system, G = _coach()
+    f = np.arange(0.25, 31.0, 0.01)
+    psd = lambda n: 1e-6 / (1 + (n / 0.1) ** 2)          # noqa: E731
+    frequency.clear_cache()
+    first = frequency.response_psd(system, f, G, 40.0, psd)
+    again = frequency.response_psd(system, f, G, 40.0, psd)            # served from the cache
+    H_first = frequency.response(system, f, G)
+    frequency.clear_cache()
+    fresh = frequency.response_psd(system, f, G, 40.0, psd)
+    np.testing.assert_array_equal(first, again)
+    np.testing.assert_array_equal(first, fresh)
+    np.testing.assert_array_equal(H_first, frequency.response(system, f, G))
+    # what a caller does with a returned array cannot reach the cache
+    again[:] = 0.0
+    np.testing.assert_array_equal(frequency.response_psd(system, f, G, 40.0, psd), first)
+    # a system with other matrices, another speed or another spectrum is computed, not served
+    import dataclasses
+
+    K = system.K.copy()
+    K[0, 0] *= 1.01
+    stiffer = dataclasses.replace(system, K=K)
+    assert not np.array_equal(frequency.response_psd(stiffer, f, G, 40.0, psd), first)
+    assert not np.array_equal(frequency.response_psd(system, f, G, 41.0, psd), first)
+    assert not np.array_equal(frequency.response_psd(system, f, G, 40.0, lambda n: 2 * psd(n)), first)
+    # a white spectrum has the same values at every speed: only the speed (the delays) differs
+    white = lambda n: np.full_like(n, 1e-7)                         # noqa: E731
+    np.testing.assert_array_equal(frequency.response_psd(system, f, G, 30.0, white)[:, 0] > 0, True)
+    at_45 = frequency.response_psd(system, f, G, 45.0, white)
+    frequency.clear_cache()
+    np.testing.assert_array_equal(at_45, frequency.response_psd(system, f, G, 45.0, white))
+    # other outputs and another grid of the same system
+    G2, f2 = G[:1] * 2.0, f[::3]
+    np.testing.assert_allclose(frequency.response(system, f2, G2, "displacement"),
+                               frequency._direct(system, f2, G2), rtol=0, atol=1e-12)

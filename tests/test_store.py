@@ -254,3 +254,106 @@ def test_simulate_resume_recomputes_a_damaged_run(tmp_path, capsys):
     assert f"run {name} in {out} is damaged (checksum mismatch" in err and "1 of 2 runs already" in err
     assert all(why == "" for _, why in verify_runs(out).values())
     np.testing.assert_array_equal(read_run(out, name)["acc"], before)   # recomputed bit-identically
+
+
+# ------------------------------------------------------------------ store levels and filters
+
+
+def _with_states(speed=130.0):
+    import dataclasses
+
+    r = fake_result(speed)
+    return dataclasses.replace(r, q=np.random.default_rng(5).normal(size=(3, r.t.size)),
+                               system=dict(r.system, dof_labels=["a", "b", "c"]))
+
+
+@pytest.mark.parametrize("level, present, absent", [
+    ("summary", ["ride_index"], ["time", "wheel_inputs/eta", "outputs/acc", "states/q"]),
+    ("outputs", ["ride_index", "time", "wheel_inputs/eta", "wheel_inputs/eta_dot", "outputs/acc",
+                 "outputs/disp"], ["states/q"]),
+    ("all", ["ride_index", "time", "wheel_inputs/eta", "outputs/disp", "states/q"], []),
+])
+def test_each_store_level_holds_its_datasets_checked_and_chunked(tmp_path, level, present, absent):
+    path = tmp_path / "r.h5"
+    result = _with_states()
+    with ResultFile(path, store=level) as f:
+        f.write_run(result)
+    assert all(why == "" for _, why in verify_runs(path).values())   # checksum of what was written
+    with h5py.File(path, "r") as h5:
+        assert h5.attrs["store"] == level
+        g = h5["runs"][result.spec.name()]
+        assert g.attrs["store"] == level
+        for name in present:
+            assert name in g and g[name].fletcher32 and g[name].chunks is not None, name
+        for name in absent:
+            assert name not in g, name
+        if "outputs/acc" in g:
+            assert g["outputs/acc"].chunks == (1, result.t.size)   # one channel per chunk
+            assert g["outputs/acc"].compression is None              # the default: histories raw
+            assert g["time"].compression == "gzip" and g["time"].shuffle
+    assert read_summary(path)[0]["ride_index"] == result.ride_indices[0]["mean"]
+    if level == "summary":
+        with pytest.raises(InputError, match="holds no time histories.*--store summary"):
+            read_run(path, result.spec.name())
+    else:
+        run = read_run(path, result.spec.name())
+        np.testing.assert_array_equal(run["acc"], result.acc)
+        np.testing.assert_array_equal(run["eta_dot"], result.eta_dot)
+        assert ("q" in run) == (level == "all")
+
+
+def test_gzip_histories_read_back_bit_for_bit(tmp_path):
+    path = tmp_path / "r.h5"
+    result = _with_states()
+    with ResultFile(path, store="all", compression="gzip") as f:
+        f.write_run(result)
+    assert all(why == "" for _, why in verify_runs(path).values())
+    with h5py.File(path, "r") as h5:
+        g = h5["runs"][result.spec.name()]
+        for name in ("wheel_inputs/eta", "outputs/acc", "states/q"):
+            assert g[name].compression == "gzip" and g[name].compression_opts == 1 and g[name].shuffle
+    run = read_run(path, result.spec.name())
+    for name in ("eta", "eta_dot", "acc", "disp", "q"):
+        np.testing.assert_array_equal(run[name], getattr(result, name))
+
+
+def test_resume_keeps_the_file_s_level_and_refuses_another(tmp_path):
+    path = tmp_path / "r.h5"
+    with ResultFile(path, store="summary") as f:
+        f.write_run(fake_result(110.0))
+    before = _tree(tmp_path)
+    with pytest.raises(InputError, match=r"stores its runs at level 'summary'.*--store summary"):
+        ResultFile(path, resume=True, store="outputs")
+    assert _tree(tmp_path) == before
+    with ResultFile(path, resume=True, store="summary") as f:
+        f.write_run(fake_result(120.0))
+    assert len(read_summary(path)) == 2
+    with pytest.raises(InputError, match="--store everything: choose one of summary, outputs, all"):
+        ResultFile(tmp_path / "new.h5", store="everything")
+
+
+def test_files_without_levels_resume_as_outputs(two_runs):
+    with h5py.File(two_runs, "a") as h5:            # as written before the levels existed
+        del h5.attrs["store"]
+        for g in h5["runs"].values():
+            del g.attrs["store"]
+            g.attrs["checksum_sha256"] = store._digest(g)
+    assert all(why == "" for _, why in verify_runs(two_runs).values())
+    with pytest.raises(InputError, match="level 'outputs'"):
+        ResultFile(two_runs, resume=True, store="summary")
+    with ResultFile(two_runs, resume=True, store="outputs") as f:
+        f.write_run(fake_result(130.0))
+    assert len(read_summary(two_runs)) == 3 and read_run(two_runs, fake_result(110.0).spec.name())
+
+
+def test_the_summary_table_lists_every_run_once_in_name_order(tmp_path):
+    path = tmp_path / "r.h5"
+    with ResultFile(path) as f:
+        for v in (150.0, 110.0, 130.0):
+            f.write_run(fake_result(v))
+    with ResultFile(path, resume=True) as f:
+        f.write_run(fake_result(120.0))
+        f.write_run(fake_result(110.0))                # a run written again replaces its rows
+    with h5py.File(path, "r") as h5:
+        runs = [r.decode() for r in h5["summary"]["run"]]
+    assert runs == sorted(fake_result(v).spec.name() for v in (110.0, 120.0, 130.0, 150.0))
