@@ -26,11 +26,23 @@ bending modal mass by m_e phi_n(x_e)^2.
 
 Stiffness of bending mode n: k_n = EI int phi_n''^2 dx = EI b_n^4 L (eq. 9). Structural damping:
 c_n = 2 zeta sqrt(k_n m_c) for a modal damping ratio, or c_n = mu_I b_n^4 L for the paper's mu I.
+
+**Imported modes** (``[car_body] modes``, :mod:`ridesim.body_modes`): the beam's phi_n are replaced
+by the file's shapes, interpolated between its stations, and its modal mass, stiffness and damping
+by the file's m_n, k_n = m_n (2 pi f_n)^2 and c_n = 2 zeta_n m_n (2 pi f_n); bounce and pitch keep
+the vehicle file's m_c and J_c, uncoupled from the elastic modes in the mass matrix (the elastic
+modes of a free body are mass-orthogonal to its rigid-body motions). When the modes were computed
+with the vehicle's equipment fixed to the body as point masses (``modes_include_equipment``), those
+masses are in the modal masses already: :func:`calibrate` forms their share
+sum m_e g(x_e) g(x_e)^T + J_e g'(x_e) g'(x_e)^T at the items' positions in the vehicle file, and
+the assembly subtracts it from the body block before adding each item as it is hung, so that no
+item is counted twice (a Ritz reduction of the bare body on the imported modes; exact in those
+modes, docs/body-modes.md).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
@@ -46,10 +58,14 @@ from .vehicle import Vehicle
 class Calibration:
     """The resolved bending stiffness and how it was obtained."""
 
-    EI: float                       #: [N m^2]
-    method: str                     #: "EI", "bending_frequency_bare" or "bending_frequency_rigid_equipment"
+    EI: float | None                #: [N m^2]; None for imported modes
+    method: str                     #: "EI", "bending_frequency_bare", "bending_frequency_rigid_equipment"
+                                    #: or "modes" (imported, ``[car_body] modes``)
     target: float | None            #: the target frequency [Hz], if any
     bare_frequencies: tuple         #: free-free bending frequencies of the bare empty body [Hz]
+    #: (2 + N, 2 + N) mass [kg, kg m, kg m^2] of the equipment that imported modes contain, taken out
+    #: of the body block by :func:`assemble`; None when there is none
+    contained_mass: np.ndarray | None = field(default=None, compare=False, repr=False)
 
 
 def payload_points(vehicle: Vehicle, order: int = 64):
@@ -65,7 +81,27 @@ def payload_points(vehicle: Vehicle, order: int = 64):
     return 0.5 * (e - s) * xg + 0.5 * (e + s), 0.5 * wg * pl.mass
 
 
-def _body_block(vehicle: Vehicle, EI: float, rigid_items, with_payload: bool):
+def body_shape(car_body, x, derivative: int = 0) -> np.ndarray:
+    """Rows g(x) = (1, x - L/2, phi_1(x), ..., phi_N(x)) of the car body (or their slopes) at ``x``.
+
+    The uniform beam's shapes (:func:`ridesim.beam.body_shape`), or the imported modes' shapes
+    interpolated between their stations (:meth:`ridesim.body_modes.BodyModes.body_shape`).
+    """
+    if car_body.modes is None:
+        return beam.body_shape(x, car_body.length, car_body.bending_modes, derivative)
+    return car_body.modes.body_shape(x, car_body.length, derivative)
+
+
+def _add_point_masses(M: np.ndarray, car_body, items) -> np.ndarray:
+    """Add m_e g g^T + J_e g' g'^T of each item fixed rigidly to the body at its position to M."""
+    for item in items:
+        g = body_shape(car_body, item.position)[0]
+        gp = body_shape(car_body, item.position, derivative=1)[0]
+        M += item.mass * np.outer(g, g) + item.pitch_inertia * np.outer(gp, gp)
+    return M
+
+
+def _body_block(vehicle: Vehicle, EI: float | None, rigid_items, with_payload: bool):
     """Mass and stiffness of the car body's own coordinates (2 + N), free-free."""
     cb = vehicle.car_body
     L, N, m = cb.length, cb.bending_modes, cb.mass
@@ -73,19 +109,43 @@ def _body_block(vehicle: Vehicle, EI: float, rigid_items, with_payload: bool):
     M = np.zeros((nb, nb))
     M[0, 0] = m
     M[1, 1] = cb.pitch_inertia_value
-    M[2:, 2:] = m * np.eye(N)
     K = np.zeros((nb, nb))
-    for k in range(N):
-        K[2 + k, 2 + k] = EI * beam.curvature_integral(L, k + 1)
+    if cb.modes is None:
+        M[2:, 2:] = m * np.eye(N)
+        for k in range(N):
+            K[2 + k, 2 + k] = EI * beam.curvature_integral(L, k + 1)
+    else:
+        M[2:, 2:] = np.diag(cb.modes.modal_masses)
+        K[2:, 2:] = np.diag(cb.modes.stiffnesses)
     if with_payload and vehicle.payload.mass > 0.0:
         x, w = payload_points(vehicle)
-        g = beam.body_shape(x, L, N)
+        g = body_shape(cb, x)
         M += (g * w[:, None]).T @ g
-    for item in rigid_items:
-        g = beam.body_shape(item.position, L, N)[0]
-        gp = beam.body_shape(item.position, L, N, derivative=1)[0]
-        M += item.mass * np.outer(g, g) + item.pitch_inertia * np.outer(gp, gp)
-    return M, K
+    return _add_point_masses(M, cb, rigid_items), K
+
+
+def _calibrate_modes(vehicle: Vehicle) -> Calibration:
+    """The imported modes' "calibration": the equipment they contain, and the bare-body frequencies."""
+    cb = vehicle.car_body
+    nb = 2 + cb.bending_modes
+    contained = None
+    if cb.modes_include_equipment:
+        contained = _add_point_masses(np.zeros((nb, nb)), cb, vehicle.equipment)
+        contained[:2, :2] = 0.0   # bounce and pitch: the vehicle file's m_c and J_c are the bare body's
+    M, K = _body_block(vehicle, None, (), with_payload=False)
+    if contained is not None:
+        M = M - contained
+        lowest = np.linalg.eigvalsh(M[2:, 2:]).min()
+        if not lowest > 0.0:
+            raise ParameterError(
+                f"{vehicle.origin or vehicle.name}: car_body.modes_include_equipment = true, but the "
+                f"equipment's mass ({sum(e.mass for e in vehicle.equipment):g} kg) at its positions "
+                "exceeds what the modal masses hold: these modes cannot contain it (set "
+                "modes_include_equipment = false if they were computed without the equipment)")
+    w2 = np.sort(eigh(K, M, eigvals_only=True))[2:]
+    bare = tuple(float(np.sqrt(max(v, 0.0)) / (2 * np.pi)) for v in w2)
+    return Calibration(EI=None, method="modes", target=None, bare_frequencies=bare,
+                       contained_mass=contained)
 
 
 def calibrate(vehicle: Vehicle) -> Calibration:
@@ -99,6 +159,8 @@ def calibrate(vehicle: Vehicle) -> Calibration:
     """
     cb = vehicle.car_body
     L, m = cb.length, cb.mass
+    if cb.modes is not None:
+        return _calibrate_modes(vehicle)
     if cb.EI is not None:
         EI, method, target = cb.EI, "EI", None
     elif cb.bending_frequency_bare is not None:
@@ -162,9 +224,11 @@ def assemble(vehicle: Vehicle, calibration: Calibration | None = None) -> Linear
     K = np.zeros((n, n))
     C = np.zeros((n, n))
     Mb, Kb = _body_block(vehicle, cal.EI, rigid, with_payload=True)
-    M[:nb, :nb] = Mb
+    M[:nb, :nb] = Mb if cal.contained_mass is None else Mb - cal.contained_mass
     K[:nb, :nb] = Kb
-    for k in range(N):
+    if cb.modes is not None:
+        C[2:nb, 2:nb] = np.diag(cb.modes.dampings)
+    for k in range(N if cb.modes is None else 0):
         kn, mn = Kb[2 + k, 2 + k], cb.mass
         if cb.mu_I is not None:
             C[2 + k, 2 + k] = cb.mu_I * beam.curvature_integral(L, k + 1)
@@ -173,7 +237,7 @@ def assemble(vehicle: Vehicle, calibration: Calibration | None = None) -> Linear
 
     def body_row(x):
         a = np.zeros(n)
-        a[:nb] = beam.body_shape(x, L, N)[0]
+        a[:nb] = body_shape(cb, x)[0]
         return a
 
     def element(a, k, c):
@@ -227,20 +291,22 @@ def assemble(vehicle: Vehicle, calibration: Calibration | None = None) -> Linear
         "bare_bending_frequencies_hz": list(cal.bare_frequencies),
         "parameters": vehicle.to_dict(),
     }
+    if cb.modes is not None:
+        meta["modes_include_equipment"] = cb.modes_include_equipment
     return LinearSystem(
         M=M, C=C, K=K, Kin=Kin, Cin=Cin,
         dof_labels=tuple(labels),
         input_labels=tuple(f"wheelset {j + 1}" for j in range(4)),
         input_positions=x_axle,
-        output_shape=partial(_output_shape, length=L, n_modes=N, n_dof=n),
+        output_shape=partial(_output_shape, car_body=cb, n_dof=n),
         body_length=L,
         meta=meta,
     )
 
 
-def _output_shape(x, length, n_modes, n_dof):
+def _output_shape(x, car_body, n_dof):
     G = np.zeros((np.size(x), n_dof))
-    G[:, :2 + n_modes] = beam.body_shape(x, length, n_modes)
+    G[:, :2 + car_body.bending_modes] = body_shape(car_body, x)
     return G
 
 

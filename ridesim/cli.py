@@ -16,9 +16,10 @@ import sys
 from . import __version__
 from .errors import RidesimError
 
-#: Subcommand modules under ``ridesim._cli``, in the order ``ridesim --help`` lists them.
-COMMANDS = ("simulate", "modes", "stability", "track", "comfort", "info", "compare", "study",
-            "design")
+#: Subcommands, in the order ``ridesim --help`` lists them; each in ``ridesim._cli.<name>`` with
+#: ``-`` written ``_``.
+COMMANDS = ("simulate", "modes", "modes-import", "stability", "track", "comfort", "info", "compare",
+            "study", "design")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -40,10 +41,11 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"ridesim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
+        module_name = f"ridesim._cli.{name.replace('-', '_')}"
         try:
-            module = importlib.import_module(f"ridesim._cli.{name}")
+            module = importlib.import_module(module_name)
         except ModuleNotFoundError as exc:
-            if exc.name == f"ridesim._cli.{name}":
+            if exc.name == module_name:
                 continue  # subcommand not built yet
             raise
         if command is None or name == command or not hasattr(module, "HELP"):

@@ -242,7 +242,7 @@ class Tuning:
     name: str
     mass: float                 #: [kg]
     position: float             #: [m]
-    mode_shape: float           #: Y = phi_1(x_e), normalised int phi^2 = L [-]
+    mode_shape: float           #: Y = phi_1(x_e), normalised int phi^2 = L (beam) or as imported [-]
     modal_mass: float           #: first bending modal mass of the body the item hangs on [kg]
     mass_ratio: float           #: mu_eff = m_e Y^2 / modal mass [-]
     frequency_ratio: float      #: f_opt [-]
@@ -261,15 +261,34 @@ def den_hartog(vehicle, calibration=None) -> list[Tuning]:
 
     cal = calibration or calibrate(vehicle)
     cb, pl = vehicle.car_body, vehicle.payload
+    if cb.modes is not None:
+        return _den_hartog_imported(vehicle, cal)
     L = cb.length
     modal_mass = cb.mass
     if pl.mass > 0:
         x, w = payload_points(vehicle)
         modal_mass += float(np.sum(w * beam.mode_shape(x, L, 1) ** 2))
     f1 = np.sqrt(cal.EI * beam.curvature_integral(L, 1) / modal_mass) / (2 * np.pi)
+    return _tunings(vehicle, modal_mass, f1, lambda x: float(beam.mode_shape(x, L, 1)))
+
+
+def _den_hartog_imported(vehicle, cal) -> list[Tuning]:
+    """:func:`den_hartog` on imported modes: the first mode's modal mass with the payload and without
+    the equipment the modes contain; Y in the file's scaling (mu_eff does not depend on it)."""
+    from .assembly import _body_block, body_shape
+
+    M, K = _body_block(vehicle, None, (), with_payload=True)
+    if cal.contained_mass is not None:
+        M = M - cal.contained_mass
+    modal_mass = float(M[2, 2])
+    f1 = np.sqrt(K[2, 2] / modal_mass) / (2 * np.pi)
+    return _tunings(vehicle, modal_mass, f1, lambda x: float(body_shape(vehicle.car_body, x)[0, 2]))
+
+
+def _tunings(vehicle, modal_mass, f1, first_mode) -> list[Tuning]:
     out = []
     for item in vehicle.equipment:
-        Y = float(beam.mode_shape(item.position, L, 1))
+        Y = first_mode(item.position)
         mu = item.mass * Y**2 / modal_mass
         f_opt, z_opt = den_hartog_tuning(mu)
         out.append(Tuning(item.name, item.mass, item.position, Y, modal_mass, float(mu),

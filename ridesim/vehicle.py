@@ -15,7 +15,7 @@ positive upwards; a pitch angle is positive when the rear (larger x) rises.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .errors import ParameterError
 
@@ -24,13 +24,20 @@ MOUNTINGS = ("elastic", "rigid")
 
 @dataclass(frozen=True)
 class CarBody:
-    """Uniform free-free Euler-Bernoulli car body (paper, eq. 1-9).
+    """Uniform free-free Euler-Bernoulli car body (paper, eq. 1-9), or imported elastic modes.
 
     Exactly one calibration of the bending stiffness is given: ``EI`` [N m^2], or the first bending
     frequency of the bare body ``bending_frequency_bare`` [Hz], or that of the body with all
     equipment attached rigidly ``bending_frequency_rigid_equipment`` [Hz] (paper, Table 2).
     Structural damping is a modal damping ratio ``damping_ratio`` [-] or the paper's ``mu_I``
     [N m^2 s] (eq. 9: c_mc = mu I int X''^2 dx).
+
+    With ``modes`` (a :class:`ridesim.body_modes.BodyModes` read from the file that
+    ``[car_body] modes`` names) the elastic modes, their frequencies, modal masses and damping come
+    from that file instead, and ``bending_modes`` is their number. ``modes_include_equipment``
+    says whether those modes were computed with the vehicle's equipment items attached rigidly as
+    point masses (as in the paper's FE model, Sec. 3.1); the assembly then takes them out of the
+    modes before hanging each item as the vehicle file says (docs/body-modes.md).
     """
 
     length: float
@@ -42,6 +49,8 @@ class CarBody:
     bending_frequency_rigid_equipment: float | None = None
     damping_ratio: float | None = None
     mu_I: float | None = None
+    modes: object = field(default=None, repr=False)   #: BodyModes or None (the uniform beam)
+    modes_include_equipment: bool = False
 
     @property
     def pitch_inertia_value(self) -> float:
@@ -163,6 +172,8 @@ class Vehicle:
         """Plain-data form of the resolved parameters (for JSON output and result files)."""
         d = dataclasses.asdict(self)
         d["equipment"] = [dataclasses.asdict(e) for e in self.equipment]
+        if self.car_body.modes is not None:
+            d["car_body"]["modes"] = self.car_body.modes.summary()
         return d
 
 
@@ -188,6 +199,8 @@ _SCHEMA = {
         "bending_frequency_rigid_equipment": (_NUM, False, "Hz", (2.0, 60.0)),
         "damping_ratio": (_NUM, False, "-", (0.0, 0.5)),
         "mu_I": (_NUM, False, "N m^2 s", (0.0, 1e10)),
+        "modes": ("str", False, "-", None),
+        "modes_include_equipment": ("bool", False, "-", None),
     },
     "bogies": {
         "centre_distance": (_NUM, True, "m", (2.0, 40.0)),
@@ -379,6 +392,8 @@ def vehicle_from_dict(data: dict, origin: str = "") -> Vehicle:
     if not 0.0 <= start < end <= length:
         errors.append(f"payload.start = {start:g} m and payload.end = {end:g} m must satisfy "
                       f"0 <= start < end <= car_body.length = {length:g} m")
+    if "modes" in cb:
+        _read_modes(cb, errors)
     equipment = []
     names = set()
     for i, e in enumerate(items):
@@ -387,6 +402,8 @@ def vehicle_from_dict(data: dict, origin: str = "") -> Vehicle:
             errors.append(f"{label}: the name is used twice; equipment names must be unique")
         names.add(e.get("name"))
         equipment.append(_check_equipment(label, e, length, errors))
+    if cb.get("modes") is not None and not errors:
+        _check_stations(cb, _shape_points(bg, pl, equipment, length), errors)
     if errors:
         raise ParameterError(_format(where0, errors))
 
@@ -406,8 +423,23 @@ def vehicle_from_dict(data: dict, origin: str = "") -> Vehicle:
     )
 
 
+_CALIBRATION = ("EI", "bending_frequency_bare", "bending_frequency_rigid_equipment")
+
+
 def _check_car_body(cb: dict, errors: list):
-    calib = [k for k in ("EI", "bending_frequency_bare", "bending_frequency_rigid_equipment") if k in cb]
+    if "modes" in cb:
+        beam_only = [k for k in _CALIBRATION + ("bending_modes", "damping_ratio", "mu_I") if k in cb]
+        if beam_only:
+            errors.append(f"car_body.modes replaces the uniform beam: {', '.join(beam_only)} cannot go "
+                          "with it (the modes file gives each mode's frequency, modal mass and damping)")
+        if "modes_include_equipment" not in cb:
+            errors.append("car_body.modes_include_equipment is missing: say whether the imported modes "
+                          "were computed with this vehicle's equipment items as rigid point masses "
+                          "(true, as in the paper's FE model) or without them (false)")
+        return
+    if "modes_include_equipment" in cb:
+        errors.append("car_body.modes_include_equipment goes with car_body.modes (imported modes)")
+    calib = [k for k in _CALIBRATION if k in cb]
     if len(calib) != 1:
         errors.append("car_body needs exactly one of EI [N m^2], bending_frequency_bare [Hz] or "
                       f"bending_frequency_rigid_equipment [Hz]; got {calib or 'none'}")
@@ -417,6 +449,49 @@ def _check_car_body(cb: dict, errors: list):
     damping = [k for k in ("damping_ratio", "mu_I") if k in cb]
     if len(damping) > 1:
         errors.append("car_body takes damping_ratio or mu_I, not both")
+
+
+def _read_modes(cb: dict, errors: list):
+    """Replace ``cb["modes"]`` (a path) by the modes it names and set ``bending_modes``."""
+    from .body_modes import read_body_modes
+    from .errors import InputError
+
+    try:
+        cb["modes"] = read_body_modes(cb["modes"])
+    except InputError as exc:
+        errors.append(f"car_body.modes: {exc}")
+        cb["modes"] = None
+        return
+    cb["bending_modes"] = cb["modes"].n_modes
+
+
+def _shape_points(bogies: dict, payload: dict, equipment, length: float) -> dict:
+    """Every x [m] at which the assembly evaluates the car body's shape, by what puts it there."""
+    half, mid = 0.5 * bogies.get("centre_distance", 0.0), 0.5 * length
+    points = {"the front bogie pivot": mid - half, "the rear bogie pivot": mid + half}
+    if payload.get("mass", 0.0) > 0.0:
+        points["payload.start"] = payload.get("start", 0.0)
+        points["payload.end"] = payload.get("end", length)
+    for e in filter(None, equipment):
+        for a in (e.mount_offsets if e.mounting == "elastic" else (0.0,)):
+            points[f"equipment {e.name!r} at {e.position + a:g} m"] = e.position + a
+    return points
+
+
+def _check_stations(cb: dict, points: dict, errors: list):
+    """The stations lie on the body and cover every point the assembly needs."""
+    x = cb["modes"].stations
+    length = cb["length"]
+    tol = 1e-9 * length
+    if x[0] < -tol or x[-1] > length + tol:
+        errors.append(f"car_body.modes: stations run from {x[0]:g} to {x[-1]:g} m, beyond the car body "
+                      f"(0 to {length:g} m): x is measured from the front end in metres; check the "
+                      "unit and the origin")
+        return
+    for what, xp in points.items():
+        if not x[0] - tol <= xp <= x[-1] + tol:
+            errors.append(f"car_body.modes: {what} (x = {xp:g} m) lies outside the stations "
+                          f"({x[0]:g} to {x[-1]:g} m); the shapes are not extrapolated")
 
 
 def _check_equipment(label: str, e: dict, length: float, errors: list) -> Equipment | None:

@@ -110,16 +110,26 @@ def _fmt(v, spec):
     return format(v, spec) if np.isfinite(v) else "overdamped".rjust(len(format(1.0, spec)))
 
 
-def _report(vehicle, cal, system, result, tuning) -> str:
-    cb = vehicle.car_body
-    mounting = sorted({e.mounting for e in vehicle.equipment}) or ["none"]
+def _structure(cb, cal) -> str:
+    """How the body's elastic modes were obtained: EI and its calibration, or the modes file."""
+    if cal.method == "modes":
+        m = cb.modes
+        held = "with" if cb.modes_include_equipment else "without"
+        return (f"{m.n_modes} imported modes ({', '.join(f'{f:.2f}' for f in m.frequencies)} Hz, "
+                f"{held} the equipment as point masses) from {m.source}")
     how = {"EI": "given", "bending_frequency_bare": f"bare body first bending {cal.target:.2f} Hz",
            "bending_frequency_rigid_equipment":
                f"first bending {cal.target:.2f} Hz with equipment rigid"}[cal.method]
+    return f"EI = {cal.EI:.4g} N m^2 ({how})"
+
+
+def _report(vehicle, cal, system, result, tuning) -> str:
+    cb = vehicle.car_body
+    mounting = sorted({e.mounting for e in vehicle.equipment}) or ["none"]
     lines = [
         f"Vehicle: {vehicle.name} ({vehicle.origin}) - {vehicle.description}",
         f"  {vehicle.note}" if vehicle.note else None,
-        f"  car body {cb.mass:,.0f} kg, L = {cb.length:g} m, EI = {cal.EI:.4g} N m^2 ({how}); "
+        f"  car body {cb.mass:,.0f} kg, L = {cb.length:g} m, {_structure(cb, cal)}; "
         f"bare-body bending {', '.join(f'{f:.2f}' for f in cal.bare_frequencies)} Hz",
         f"  secondary k_c = {vehicle.secondary.stiffness / 1e6:g} MN/m, c_c = "
         f"{vehicle.secondary.damping / 1e3:g} kN s/m per side; primary k_b = "
@@ -146,7 +156,8 @@ def _report(vehicle, cal, system, result, tuning) -> str:
     if tuning:
         t0 = tuning[0]
         lines += ["", f"Den Hartog tuning on the first bending mode (bare body {cal.bare_frequencies[0]:.2f} Hz, "
-                      f"modal mass {t0.modal_mass:,.0f} kg; Y normalised to int Y^2 = L):",
+                      f"modal mass {t0.modal_mass:,.0f} kg; Y normalised to "
+                      f"{'int Y^2 = L' if cb.modes is None else 'the scaling of the modes file'}):",
                   f"  {'item':<26} {'m_e [kg]':>9} {'x [m]':>7} {'Y':>6} {'mu_eff':>7} {'f_opt':>6} "
                   f"{'f_e [Hz]':>8} {'zeta_opt':>8}"]
         for t in tuning:

@@ -348,7 +348,8 @@ def optimise(vehicle="lhb-tare", items="heavy", vary=("frequency", "damping"), b
     cal = calibrate(first)
     for load, v in bases.items():
         c = calibrate(v)
-        if c.EI != cal.EI or [e.name for e in _elastic(v)] != [e.name for e in _elastic(first)]:
+        if (c.EI, c.bare_frequencies) != (cal.EI, cal.bare_frequencies) or \
+                [e.name for e in _elastic(v)] != [e.name for e in _elastic(first)]:
             raise InputError(f"the {load} vehicle {v.name!r} has another body structure or other "
                              f"equipment than the {loads[0]} one: design one load case at a time")
     f1 = cal.bare_frequencies[0]

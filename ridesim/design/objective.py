@@ -38,9 +38,12 @@ on the reference grid, the optimum's through ``_fd_ride_index`` itself.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
+from typing import Callable
 
 import numpy as np
-from .. import beam, weighting
+
+from .. import weighting
 from ..comfort import _wz_from_weighted_mean_square
 from ..errors import InputError
 
@@ -103,7 +106,7 @@ class LoadCase:
     Zc: np.ndarray               #: (nf, nb, nb) condensed body dynamic stiffness
     Bc: np.ndarray               #: (nf, nb, m) condensed input matrix
     G: np.ndarray                #: (p, nb) body rows at the evaluation points
-    length: float                #: body length [m]
+    body_rows: Callable          #: x [m] -> (len(x), nb) body rows (beam or imported modes)
     n_modes: int                 #: bending modes of the body
     comfort: np.ndarray          #: (ns, nf) B^2 S/V times trapezoid weights: Sperling mean square
     track: np.ndarray            #: (ns, nf) S/V times trapezoid weights over the whole grid
@@ -139,7 +142,6 @@ def load_case(name, system_without_items, positions, spectrum, band_m, speeds_ms
     """
     sysb = system_without_items
     f = design_grid() if f is None else np.asarray(f, dtype=float)
-    L = sysb.body_length
     N = sum(1 for l in sysb.dof_labels if l.startswith("body bending"))
     nb = 2 + N
     if tuple(sysb.dof_labels[:nb]) != ("body bounce", "body pitch") + tuple(
@@ -154,7 +156,12 @@ def load_case(name, system_without_items, positions, spectrum, band_m, speeds_ms
     x = sysb.input_positions
     tau = (x - x[0])[None, :] / V[:, None]
     delay = np.exp(-2j * np.pi * f[None, :, None] * tau[:, None, :])
-    return LoadCase(name, f, Zc, Bc, G, L, N, comfort, track, delay)
+    return LoadCase(name, f, Zc, Bc, G, partial(_body_rows, sysb, nb), N, comfort, track, delay)
+
+
+def _body_rows(system, n_body: int, x) -> np.ndarray:
+    """The car body's rows of the output matrix at ``x`` [m]: its own (2 + N) coordinates."""
+    return system.output_matrix(x)[:, :n_body]
 
 
 def _item_terms(lc: LoadCase, item: Mount):
@@ -166,7 +173,7 @@ def _item_terms(lc: LoadCase, item: Mount):
     w = 2.0 * np.pi * lc.f
     D = item.stiffness + 1j * w * item.damping
     a = np.asarray(item.offsets, dtype=float)
-    g = beam.body_shape(item.position + a, lc.length, lc.n_modes)       # (nm, nb)
+    g = lc.body_rows(item.position + a)                                  # (nm, nb)
     u = g.sum(axis=0)                                                    # P_ge[:, 0]
     w2 = w * w
     if item.has_pitch:
@@ -271,7 +278,7 @@ def _pack(lc: LoadCase, items):
     g_all, a_all, owner = [np.zeros((0, nb))], [np.zeros(0)], [np.zeros(0, dtype=np.int64)]
     for i, it in enumerate(items):
         a = np.asarray(it.offsets, dtype=float)
-        g = beam.body_shape(it.position + a, lc.length, lc.n_modes)
+        g = lc.body_rows(it.position + a)
         out["k"][i], out["c"][i] = it.stiffness, it.damping
         out["mass"][i], out["inertia"][i] = it.mass, it.pitch_inertia
         out["pitch"][i] = int(it.has_pitch)

@@ -6,6 +6,9 @@ written by ``repr`` so that it reads back bit for bit: ``ridesim simulate --vehi
 optimum's frequency-domain Wz exactly. When an item moved, the body's EI is written out too and the
 file is complete (no ``base``): the base's calibration on the rigidly attached equipment would
 otherwise recalibrate EI for the new layout, which would change the body, not just the mounting.
+Imported car-body modes (``[car_body] modes``) are kept as they are, with their path made absolute;
+modes that contain the equipment (``modes_include_equipment``) contain it where the base file puts
+it, so a layout with moved items is refused rather than written.
 """
 
 from __future__ import annotations
@@ -105,7 +108,13 @@ def export_texts(result, out) -> dict:
             data, _ = load_parameters(source)
             cb = {k: v for k, v in data["car_body"].items()
                   if k not in ("bending_frequency_bare", "bending_frequency_rigid_equipment")}
-            cb["EI"] = calibrate(result.base_vehicles[load]).EI
+            if "modes" not in cb:
+                cb["EI"] = calibrate(result.base_vehicles[load]).EI
+            elif cb.get("modes_include_equipment"):
+                raise InputError(f"{source}: its car-body modes contain the equipment at the positions "
+                                 "of that file (modes_include_equipment = true); a vehicle file with "
+                                 "moved items cannot say so: keep the positions (vary frequency and "
+                                 "damping only) or import modes computed without the equipment")
             data = dict(data, meta=dict(data.get("meta", {}), **meta), car_body=cb,
                         equipment=_equipment_dicts(vehicle))
             note = (f"Complete file: items moved, so the body's EI of {source} is written out "

@@ -31,6 +31,14 @@ def _read_toml(path, origin) -> dict:
         raise ParameterError(f"{origin}: cannot be read ({exc.strerror or exc})") from None
 
 
+def _resolve_modes_path(data: dict, folder: Path):
+    """A relative ``[car_body] modes`` path is relative to the file that names it (not to the
+    working directory, nor to a file that takes this one as its ``base``)."""
+    cb = data.get("car_body")
+    if isinstance(cb, dict) and isinstance(cb.get("modes"), str) and not Path(cb["modes"]).is_absolute():
+        cb["modes"] = str(folder / cb["modes"])
+
+
 def _merge(base: dict, over: dict) -> dict:
     out = dict(base)
     for key, value in over.items():
@@ -47,7 +55,7 @@ def load_parameters(name_or_path, _seen=(), _folder=None) -> tuple[dict, str]:
     Returns the dictionary and a description of where it came from (``preset NAME`` or the path).
     An unknown name that is not an existing file raises :class:`ParameterError` listing the presets.
     A relative ``base`` path is taken relative to the folder of the file that names it (``_folder``),
-    not to the working directory.
+    not to the working directory, and so is a relative ``[car_body] modes`` path.
     """
     text = str(name_or_path)
     names = preset_names()
@@ -66,6 +74,7 @@ def load_parameters(name_or_path, _seen=(), _folder=None) -> tuple[dict, str]:
     if text in _seen:
         raise ParameterError(f"{origin}: 'base' presets form a cycle: {' -> '.join(_seen + (text,))}")
     data = _read_toml(path, origin)
+    _resolve_modes_path(data, Path(str(path)).parent)
     base = data.pop("base", None)
     if base is not None:
         if not isinstance(base, str):

@@ -1,0 +1,163 @@
+"""Car-body modes from an FE model (ridesim.body_modes and [car_body] modes of a vehicle file).
+
+The FE model is tests/beam_fe.py: a free-free Hermite beam FE model in plain NumPy, of the lhb-tare
+body (L, m_c and the EI that ridesim calibrates for it). Exporting its modes and importing them must
+give back the analytic-beam coach (issue 16's beam round trip); a stepped beam must move the
+bending frequency and the nodes as the FE model itself says.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy.linalg import eigh
+
+import beam_fe
+from ridesim.assembly import assemble, calibrate
+from ridesim.body_modes import BodyModes, read_body_modes, write_body_modes
+from ridesim.errors import InputError, ParameterError
+from ridesim.modal import den_hartog, modes
+from ridesim.simulation import DEFAULT_BAND, DEFAULT_POINTS, RunSpec, _fd_ride_index, _positions
+from ridesim.track import get_spectrum
+from ridesim.vehicle import load_vehicle
+
+SPEEDS_KMH = (110.0, 160.0, 180.0)
+N_ELEMENTS = 48
+
+
+def _analytic(n_modes=3):
+    """lhb-tare with ``n_modes`` beam modes, and its calibration (EI on the rigid-equipment body)."""
+    v = load_vehicle("lhb-tare")
+    v = dataclasses.replace(v, car_body=dataclasses.replace(v.car_body, bending_modes=n_modes))
+    return v, calibrate(v)
+
+
+def _fe_modes(cal, body, point_masses=(), EI=None, n_modes=3):
+    x, f, shapes = beam_fe.elastic_modes(body.length, N_ELEMENTS, EI or cal.EI, body.mass / body.length,
+                                         n_modes, point_masses)
+    return BodyModes(stations=x, frequencies=f, damping_ratios=np.full(n_modes, 0.02),
+                     modal_masses=np.ones(n_modes), vertical=shapes, mass_normalised=True,
+                     source="beam FE")
+
+
+def write_vehicle(folder, modes_path, include_equipment, name="fe-coach.toml"):
+    """lhb-tare as a complete vehicle file whose car body takes its modes from ``modes_path``
+    (written as given: relative to the vehicle file's folder)."""
+    from ridesim.design.report import to_toml
+    from ridesim.parameters import load_parameters
+
+    data, _ = load_parameters("lhb-tare")
+    cb = {k: data["car_body"][k] for k in ("length", "mass")}
+    cb.update(modes=str(modes_path), modes_include_equipment=include_equipment)
+    path = folder / name
+    path.write_text(to_toml(dict(data, car_body=cb), "lhb-tare with imported car-body modes (test)"))
+    return path
+
+
+@pytest.fixture
+def fe_coach(tmp_path):
+    """make(point masses, include, EI) -> (vehicle with the FE modes, analytic 3-mode lhb-tare, its
+    calibration); the modes file sits in a sub-folder, named relative to the vehicle file."""
+    def make(point_masses=(), include=False, EI=None):
+        v, cal = _analytic()
+        (tmp_path / "modes").mkdir(exist_ok=True)
+        write_body_modes(_fe_modes(cal, v.car_body, point_masses, EI), tmp_path / "modes" / "body.toml")
+        return load_vehicle(write_vehicle(tmp_path, "modes/body.toml", include)), v, cal
+    return make
+
+
+def _wz(vehicle, cal):
+    system = assemble(vehicle, cal)
+    x = _positions(RunSpec(), vehicle, system)
+    G = system.output_matrix(x)
+    sp = get_spectrum("ore-b176-high")
+    return np.array([list(_fd_ride_index(system, G, x, DEFAULT_POINTS, sp, DEFAULT_BAND, v / 3.6).values())
+                     for v in SPEEDS_KMH])
+
+
+def test_beam_fe_round_trip_gives_the_analytic_coach(fe_coach):
+    # Issue 16: the first three elastic modes of a 48-element Hermite FE model of the bare lhb-tare
+    # body, written to the neutral file and read back through a vehicle file, against the analytic
+    # beam with three modes. Required: within 0.5 %. Measured: the coupled modes within 1.9e-6 (the
+    # FE's own discretisation error of the third mode, (h b_3)^4 / 720 ~ 2e-6) and the FD Wz at
+    # 110/160/180 km/h x front pivot/centre/rear pivot within 6.3e-9.
+    fe, ana, cal = fe_coach()
+    assert fe.car_body.bending_modes == 3 and fe.car_body.modes.n_modes == 3
+    f_ana = modes(assemble(ana, cal), damped=False).frequencies
+    f_fe = modes(assemble(fe, calibrate(fe)), damped=False).frequencies
+    assert f_fe.size == f_ana.size == 23
+    np.testing.assert_allclose(f_fe, f_ana, rtol=1e-5)
+    np.testing.assert_allclose(_wz(fe, calibrate(fe)), _wz(ana, cal), rtol=5e-8)
+    np.testing.assert_allclose(calibrate(fe).bare_frequencies, cal.bare_frequencies, rtol=1e-5)
+
+
+def test_modes_that_contain_the_equipment_are_not_counted_twice(fe_coach):
+    # The paper's FE model holds the equipment as point masses (Sec. 3.1). FE modes of the body with
+    # lhb-tare's seven items fixed at their positions (mass and pitch inertia), imported with
+    # modes_include_equipment = true, must give the analytic coach: the items are taken out of the
+    # modes and hung elastically. Taking them out in a three-mode basis is a Ritz reduction, not
+    # exact: measured, the coupled modes below 30 Hz within 1.7e-4, the 43 Hz bending-2 mode 5.6e-4
+    # (the 84 Hz third bending mode 0.9 %, the truncation shows there first) and the FD Wz within
+    # 3.1e-4.
+    v, _ = _analytic()
+    items = [(e.mass, e.pitch_inertia, e.position) for e in v.equipment]
+    fe, ana, cal = fe_coach(items, include=True)
+    f_ana = modes(assemble(ana, cal), damped=False).frequencies
+    f_fe = modes(assemble(fe, calibrate(fe)), damped=False).frequencies
+    band = f_ana < 30.0
+    np.testing.assert_allclose(f_fe[band], f_ana[band], rtol=5e-4)
+    np.testing.assert_allclose(_wz(fe, calibrate(fe)), _wz(ana, cal), rtol=1e-3)
+    # With the items rigid, the coach's bending mode (13.52 Hz analytic, the 13.50 Hz free-free
+    # calibration of Table 2 plus the suspension) agrees within 2.2e-4 measured ...
+    def rigid_bending(veh, c):
+        return modes(assemble(veh.with_mounting("rigid"), c), damped=False).bending_frequency()
+
+    assert rigid_bending(fe, calibrate(fe)) == pytest.approx(rigid_bending(ana, cal), rel=5e-4)
+    # ... and with the switch wrong the items count twice: it falls by 7 % (12.54 Hz).
+    twice = dataclasses.replace(fe, car_body=dataclasses.replace(fe.car_body, modes_include_equipment=False))
+    assert rigid_bending(twice, calibrate(twice)) < 0.95 * rigid_bending(ana, cal)
+
+
+def test_a_stiffer_centre_section_moves_frequency_and_nodes_as_the_fe_model_says(fe_coach):
+    # A stepped body: EI doubled over the middle third. The reference is the FE model itself: its
+    # frequency, and the zero crossing of its deflection field (Hermite-interpolated with the nodal
+    # slopes); ridesim sees only the deflections at the 49 stations. Measured, FE: the first
+    # bending frequency rises by 24.9 % and the front node moves 0.2205 m towards the front end
+    # (from 5.2767 m = 0.22416 L, the uniform beam's classical node). The coupled coach without
+    # equipment, imported stepped modes against the analytic uniform beam: ratio 1.2484 (2.4e-4 off:
+    # the suspension stiffens the two bodies' modes slightly differently) and node shift 0.2241 m
+    # (3.6 mm more, the same cause).
+    v, cal = _analytic()
+    L, rho = v.car_body.length, v.car_body.mass / v.car_body.length
+    stepped = lambda x: cal.EI * (2.0 if L / 3 <= x <= 2 * L / 3 else 1.0)  # noqa: E731
+    fe, ana, _ = fe_coach(EI=stepped)
+    xf = np.linspace(0.0, L, 20001)
+
+    def front_node(w):
+        i = int(np.flatnonzero(np.diff(np.sign(w)))[0])
+        return xf[i] - w[i] * (xf[i + 1] - xf[i]) / (w[i + 1] - w[i])
+
+    def fe_reference(EI):
+        x, K, M = beam_fe.beam_matrices(L, N_ELEMENTS, EI, rho)
+        w2, V = eigh(K, M)
+        return np.sqrt(w2[2]) / (2 * np.pi), front_node(_hermite_field(x, V[:, 2], xf))
+
+    def coach(vehicle, c):
+        system = assemble(vehicle.with_mounting("none"), c)
+        m = max(modes(system, damped=False).modes, key=lambda m: m.shares.get("body bending 1", 0.0))
+        return m.frequency, front_node(system.output_matrix(xf) @ m.shape)
+
+    (f_u, node_u), (f_s, node_s) = fe_reference(cal.EI), fe_reference(stepped)
+    assert node_u == pytest.approx(0.22416 * L, abs=1e-3)      # closed form (Blevins 1979, Table 8-1)
+    (g_u, m_u), (g_s, m_s) = coach(ana, cal), coach(fe, calibrate(fe))
+    assert f_s / f_u > 1.2 and node_s - node_u < -0.2           # the expected shifts, FE
+    assert g_s / g_u == pytest.approx(f_s / f_u, rel=5e-4)
+    assert m_s - m_u == pytest.approx(node_s - node_u, abs=6e-3)
+
+
+def _hermite_field(x, q, xf):
+    """The FE deflection at ``xf`` from the nodal deflections and slopes ``q`` (w_0, w'_0, w_1, ...)."""
+    h = x[1] - x[0]
+    e = np.minimum(np.searchsorted(x, xf, side="right") - 1, x.size - 2)
+    N, _ = beam_fe._hermite((xf - x[e]) / h, h)
+    return np.sum(N * np.stack([q[2 * e], q[2 * e + 1], q[2 * e + 2], q[2 * e + 3]]), axis=0)
