@@ -1,6 +1,6 @@
 """Car-body modes from an FE model (ridesim.body_modes and [car_body] modes of a vehicle file).
 
-The FE model is tests/beam_fe.py: a free-free Hermite beam FE model in plain NumPy, of the lhb-tare
+The FE model is validation/beam_fe.py: a free-free Hermite beam FE model in plain NumPy, of the lhb-tare
 body (L, m_c and the EI that ridesim calibrates for it). Exporting its modes and importing them must
 give back the analytic-beam coach (issue 16's beam round trip); a stepped beam must move the
 bending frequency and the nodes as the FE model itself says.
@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 from scipy.linalg import eigh
 
-import beam_fe
 from ridesim.assembly import assemble, calibrate
 from ridesim.body_modes import BodyModes, read_body_modes, write_body_modes
 from ridesim.errors import InputError, ParameterError
@@ -20,6 +19,7 @@ from ridesim.modal import den_hartog, modes
 from ridesim.simulation import DEFAULT_BAND, DEFAULT_POINTS, RunSpec, _fd_ride_index, _positions
 from ridesim.track import get_spectrum
 from ridesim.vehicle import load_vehicle
+from validation import beam_fe
 
 SPEEDS_KMH = (110.0, 160.0, 180.0)
 N_ELEMENTS = 48
@@ -161,3 +161,160 @@ def _hermite_field(x, q, xf):
     e = np.minimum(np.searchsorted(x, xf, side="right") - 1, x.size - 2)
     N, _ = beam_fe._hermite((xf - x[e]) / h, h)
     return np.sum(N * np.stack([q[2 * e], q[2 * e + 1], q[2 * e + 2], q[2 * e + 3]]), axis=0)
+
+
+# --------------------------------------------------------------------------------------------------
+# The neutral file, the interpolation, bad input
+
+
+def _good_file_dict():
+    x = np.linspace(0.0, 23.54, 7)
+    return {"format": "ridesim body modes", "version": 1, "stations": x.tolist(),
+            "mode": [{"frequency": 15.4, "damping_ratio": 0.02, "modal_mass": 20994.2,
+                      "vertical": np.cos(x / 4).tolist()}]}
+
+
+def test_neutral_file_round_trips_bit_for_bit(tmp_path):
+    v, cal = _analytic()
+    m = _fe_modes(cal, v.car_body)
+    m = dataclasses.replace(m, lateral=0.5 * m.vertical, description='a "quoted" \\ description')
+    back = read_body_modes(write_body_modes(m, tmp_path / "m.toml"))
+    for name in ("stations", "frequencies", "damping_ratios", "modal_masses", "vertical", "lateral"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(m, name))
+    assert back.mass_normalised and back.description == m.description and back.source == "beam FE"
+
+
+def test_spline_between_stations_matches_the_beam_mode_to_its_h4_error():
+    # Stations 0.98 m apart (25) on the analytic first bending mode: the not-a-knot spline is within
+    # 3.4e-5 of the peak value 2 (measured; it falls by 16 per halving of h), its slope within 1.1e-3
+    # of the peak slope. An x beyond the last station is refused.
+    from ridesim import beam
+
+    L = 23.54
+    xs = np.linspace(0.0, L, 25)
+    m = BodyModes(stations=xs, frequencies=[15.0], damping_ratios=[0.02], modal_masses=[1.0],
+                  vertical=beam.mode_shape(xs, L, 1)[None, :])
+    xf = np.linspace(0.0, L, 1001)
+    assert np.max(np.abs(m.shape(xf)[:, 0] - beam.mode_shape(xf, L, 1))) < 2.0 * 5e-5
+    slope = beam.mode_shape(xf, L, 1, 1)
+    assert np.max(np.abs(m.shape(xf, 1)[:, 0] - slope)) < 1.5e-3 * np.max(np.abs(slope))
+    with pytest.raises(InputError, match=r"x = 23.6 m lies outside the stations .*0 to 23.54 m"):
+        m.shape([1.0, 23.6])
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda d: d.pop("stations"), r"stations is missing"),
+    (lambda d: [d.update(stations=[0.0, 1.0, 2.0]), d["mode"][0].update(vertical=[1.0, 0.0, -1.0])],
+     r"at least 4 positions"),
+    (lambda d: d["stations"].__setitem__(3, 1.0), r"stations must increase strictly.*station 4 at 1 m"),
+    (lambda d: d["mode"][0]["vertical"].__setitem__(2, float("nan")), r"mode 1 vertical value 3 is nan"),
+    (lambda d: d["mode"][0].update(modal_mass=0.0), r"mode 1 modal_mass = 0 kg; it must be > 0"),
+    (lambda d: d["mode"][0].update(modal_mass=-5.0), r"mode 1 modal_mass = -5 kg"),
+    (lambda d: d["mode"][0].update(frequency=0.0), r"mode 1 frequency = 0 Hz; an elastic mode's"),
+    (lambda d: d["mode"][0].pop("modal_mass"), r"mode 1.modal_mass is missing \(or set mass_normalised"),
+    (lambda d: d["mode"][0].update(vertical=[1.0, 2.0]), r"mode 1.vertical has 2 values for 7 stations"),
+    (lambda d: d["mode"][0].update(damping_ratio=1.5), r"damping_ratio = 1.5; allowed 0 <="),
+    (lambda d: d.update(format="other"), r"format = 'other'"),
+    (lambda d: d.update(mass_normalised=True), r"modal_mass is given but mass_normalised = true"),
+])
+def test_bad_modes_file_gets_one_error_naming_the_value(tmp_path, edit, message):
+    from ridesim.design.report import to_toml
+
+    d = _good_file_dict()
+    edit(d)
+    path = tmp_path / "bad.toml"
+    path.write_text(to_toml(d))
+    with pytest.raises(InputError, match=message):
+        read_body_modes(path)
+
+
+@pytest.mark.parametrize("car_body, message", [
+    ({"EI": 4e9}, r"car_body.modes replaces the uniform beam: EI cannot go with it"),
+    ({"bending_modes": 2}, r"bending_modes cannot go with it"),
+    ({"modes_include_equipment": None}, r"modes_include_equipment is missing"),
+    ({"length": 23.0}, r"stations run from 0 to 23.54 m, beyond the car body \(0 to 23 m\)"),
+    ({"modes": "missing.toml"}, r"car_body.modes: .*missing.toml: cannot be read"),
+])
+def test_bad_vehicle_file_with_modes_names_the_key(tmp_path, car_body, message):
+    write_body_modes(BodyModes(**_arrays(_good_file_dict())), tmp_path / "body.toml")
+    path = write_vehicle(tmp_path, "body.toml", False)
+    text = path.read_text()
+    for k, v in car_body.items():
+        if v is None:
+            text = "\n".join(l for l in text.splitlines() if not l.startswith(k))
+        elif k in ("length", "modes"):
+            text = text.replace({"length": "length = 23.54", "modes": 'modes = "body.toml"'}[k],
+                                f'{k} = {v!r}'.replace("'", '"'))
+        else:
+            text = text.replace("[car_body]", f"[car_body]\n{k} = {v}")
+    path.write_text(text)
+    with pytest.raises(ParameterError, match=message):
+        load_vehicle(path)
+
+
+def test_stations_must_cover_every_point_the_model_needs(tmp_path):
+    d = _good_file_dict()
+    d["stations"] = np.linspace(4.5, 23.54, 7).tolist()     # the front pivot is at 4.32 m
+    write_body_modes(BodyModes(**_arrays(d)), tmp_path / "body.toml")
+    with pytest.raises(ParameterError, match=r"front bogie pivot \(x = 4.32 m\) lies outside the stations"):
+        load_vehicle(write_vehicle(tmp_path, "body.toml", False))
+
+
+def _arrays(d):
+    m = d["mode"][0]
+    return dict(stations=d["stations"], frequencies=[m["frequency"]], damping_ratios=[m["damping_ratio"]],
+                modal_masses=[m["modal_mass"]], vertical=[m["vertical"]])
+
+
+def test_imported_body_runs_through_modes_json_and_den_hartog(fe_coach, capsys):
+    import json
+
+    from ridesim.cli import main
+
+    fe, ana, cal = fe_coach()
+    t_fe, t_ana = den_hartog(fe), den_hartog(ana, cal)
+    # mu_eff and the tuning do not depend on the modes' scaling: the FE body gives the beam's
+    np.testing.assert_allclose([t.mass_ratio for t in t_fe], [t.mass_ratio for t in t_ana], rtol=1e-5)
+    np.testing.assert_allclose([t.frequency for t in t_fe], [t.frequency for t in t_ana], rtol=1e-5)
+    assert main(["modes", "--vehicle", fe.origin]) == 0
+    out = capsys.readouterr().out
+    assert "3 imported modes (15.43, 42.55, 83.41 Hz, without the equipment" in out
+    assert main(["modes", "--vehicle", fe.origin, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["calibration"]["method"] == "modes" and data["calibration"]["EI_Nm2"] is None
+    assert data["vehicle"]["car_body"]["modes"]["frequencies_hz"] == fe.car_body.modes.frequencies.tolist()
+
+
+def test_design_refuses_to_move_items_out_of_modes_that_contain_them(fe_coach, tmp_path):
+    # The modes hold the items where the vehicle file puts them; a file with moved items could not
+    # say so. The design runs (on the imported body); its export is refused, and nothing is written.
+    from ridesim.design import report
+    from ridesim.design.core import optimise
+
+    v, _ = _analytic()
+    fe, _, _ = fe_coach([(e.mass, e.pitch_inertia, e.position) for e in v.equipment], include=True)
+    r = optimise(fe.origin, items="Transformer", vary=("position",), loads=("tare",), speeds_kmh=(160,),
+                 maxiter=1, popsize=2)
+    name, (fr, z, x) = "Transformer", r.designs["optimum"]["Transformer"]
+    r.designs["optimum"] = {name: (fr, z, x + 0.5)}
+    with pytest.raises(InputError, match="modes_include_equipment = true"):
+        report.export(r, tmp_path / "moved.toml")
+    assert not (tmp_path / "moved.toml").exists()
+    r.designs["optimum"] = {name: (fr, z, r.designs["preset"][name][2])}     # not moved: fine
+    assert report.export(r, tmp_path / "kept.toml")
+    assert load_vehicle(tmp_path / "kept.toml").car_body.modes_include_equipment
+
+
+def test_simulate_and_study_run_on_the_imported_body(fe_coach, capsys):
+    from ridesim.cli import main
+
+    fe, ana, cal = fe_coach()
+    assert main(["study", "position", "--vehicle", fe.origin, "--json"]) == 0
+    assert '"calibration": "modes"' in capsys.readouterr().out
+    assert main(["simulate", "--vehicle", fe.origin, "--direction", "vertical", "--speeds", "160",
+                 "--duration", "5", "--json", "--out", str(fe.origin).replace(".toml", ".h5")]) == 0
+    out = capsys.readouterr().out
+    import json
+
+    fd = [row["ride_index_fd"] for row in json.loads(out)["rows"]]
+    np.testing.assert_allclose(fd, _wz(ana, cal)[1], rtol=5e-8)       # 160 km/h, the three points

@@ -160,7 +160,8 @@ def _report(vehicle, cal, system, result, tuning) -> str:
                       f"{'int Y^2 = L' if cb.modes is None else 'the scaling of the modes file'}):",
                   f"  {'item':<26} {'m_e [kg]':>9} {'x [m]':>7} {'Y':>6} {'mu_eff':>7} {'f_opt':>6} "
                   f"{'f_e [Hz]':>8} {'zeta_opt':>8}"]
+        y_format = "6.2f" if cb.modes is None else "6.3g"
         for t in tuning:
-            lines.append(f"  {t.name:<26} {t.mass:9.1f} {t.position:7.2f} {t.mode_shape:6.2f} "
+            lines.append(f"  {t.name:<26} {t.mass:9.1f} {t.position:7.2f} {t.mode_shape:{y_format}} "
                          f"{t.mass_ratio:7.4f} {t.frequency_ratio:6.3f} {t.frequency:8.2f} {t.damping_ratio:8.3f}")
     return "\n".join(lines)

@@ -109,11 +109,17 @@ def _num(v, spec):
     return format(v, spec) if np.isfinite(v) else "inf".rjust(len(format(1.0, spec)))
 
 
+def _structure(a) -> str:
+    if a["calibration"] == "modes":
+        return "imported car-body modes"
+    return f"EI = {a['EI_Nm2']:.4g} N m^2"
+
+
 def _table(r) -> str:
     a = r.assumptions
     lines = [f"Study: {r.study} ({_HELP[r.study][0]})",
              f"  {r.title()}",
-             f"  structure fixed: EI = {a['EI_Nm2']:.4g} N m^2; empty bare body first bending "
+             f"  structure fixed: {_structure(a)}; empty bare body first bending "
              f"{a['bare_body_bending_hz']:.2f} Hz; without the item {r.bare:.2f} Hz",
              "  item as a point mass on one mount (bounce only); undamped modes; "
              "T = |z_e / w_c(x_e)| in each coupled mode",

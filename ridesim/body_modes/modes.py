@@ -18,7 +18,7 @@ inertia acts. Both come from a cubic spline through the stations with not-a-knot
   modes on 25 stations over 23.54 m it is 3.4e-5, 2.1e-4 and 6.6e-4 of the peak value
   (docs/body-modes.md has the comparison);
 - PCHIP and Akima keep monotone pieces monotone, which is no property of a mode shape: they flatten
-  its extrema and are 10 to 30 times less accurate on the same stations (C1 only);
+  its extrema and are 10 to 100 times less accurate on the same stations (C1 only);
 - a natural spline (zero curvature at the end stations) is more accurate still when the end
   stations are the body's free ends, but wrong when the floor line of an FE model stops short of
   them; not-a-knot assumes nothing about the ends.

@@ -1,4 +1,4 @@
-"""A free-free Euler-Bernoulli beam finite-element model in plain NumPy, for the tests only.
+"""A free-free Euler-Bernoulli beam finite-element model in plain NumPy (tests and validation).
 
 It stands in for an FE model of a car body: cubic Hermite elements (two nodes, deflection w and
 slope w' at each), consistent mass, no supports, so that its two lowest modes are the rigid-body
