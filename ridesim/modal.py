@@ -242,7 +242,7 @@ class Tuning:
     name: str
     mass: float                 #: [kg]
     position: float             #: [m]
-    mode_shape: float           #: Y = phi_1(x_e), normalised int phi^2 = L (beam) or as imported [-]
+    mode_shape: float           #: Y = phi_1(x_e), normalised to int phi^2 = L (beam; modal mass m_c) [-]
     modal_mass: float           #: first bending modal mass of the body the item hangs on [kg]
     mass_ratio: float           #: mu_eff = m_e Y^2 / modal mass [-]
     frequency_ratio: float      #: f_opt [-]
@@ -273,16 +273,21 @@ def den_hartog(vehicle, calibration=None) -> list[Tuning]:
 
 
 def _den_hartog_imported(vehicle, cal) -> list[Tuning]:
-    """:func:`den_hartog` on imported modes: the first mode's modal mass with the payload and without
-    the equipment the modes contain; Y in the file's scaling (mu_eff does not depend on it)."""
+    """:func:`den_hartog` on imported modes: the first elastic mode of the bare body (structure and
+    payload, without the equipment the modes may contain), solved on the body's own coordinates,
+    scaled so that its modal mass is the body's mass plus the payload (as the beam's) and Y(0) > 0."""
     from .assembly import _body_block, body_shape
 
+    cb = vehicle.car_body
     M, K = _body_block(vehicle, None, (), with_payload=True)
     if cal.contained_mass is not None:
         M = M - cal.contained_mass
-    modal_mass = float(M[2, 2])
-    f1 = np.sqrt(K[2, 2] / modal_mass) / (2 * np.pi)
-    return _tunings(vehicle, modal_mass, f1, lambda x: float(body_shape(vehicle.car_body, x)[0, 2]))
+    w2, V = eigh(K, M)
+    modal_mass = cb.mass + vehicle.payload.mass
+    psi = V[:, 2] * np.sqrt(modal_mass)          # eigh: V^T M V = I; two rigid-body modes first
+    psi *= np.sign(body_shape(cb, 0.0)[0] @ psi) or 1.0
+    f1 = np.sqrt(w2[2]) / (2 * np.pi)
+    return _tunings(vehicle, modal_mass, f1, lambda x: float(body_shape(cb, x)[0] @ psi))
 
 
 def _tunings(vehicle, modal_mass, f1, first_mode) -> list[Tuning]:

@@ -107,6 +107,11 @@ def test_modes_that_contain_the_equipment_are_not_counted_twice(fe_coach):
     band = f_ana < 30.0
     np.testing.assert_allclose(f_fe[band], f_ana[band], rtol=5e-4)
     np.testing.assert_allclose(_wz(fe, calibrate(fe)), _wz(ana, cal), rtol=1e-3)
+    # Den Hartog on the bare body recovered from them: measured mu_eff within 2.3e-3, f_opt
+    # times the bare frequency within 4.0e-4 of the beam's.
+    t_fe, t_ana = den_hartog(fe), den_hartog(ana, cal)
+    np.testing.assert_allclose([t.mass_ratio for t in t_fe], [t.mass_ratio for t in t_ana], rtol=3e-3)
+    np.testing.assert_allclose([t.frequency for t in t_fe], [t.frequency for t in t_ana], rtol=5e-4)
     # With the items rigid, the coach's bending mode (13.52 Hz analytic, the 13.50 Hz free-free
     # calibration of Table 2 plus the suspension) agrees within 2.2e-4 measured ...
     def rigid_bending(veh, c):
@@ -273,7 +278,8 @@ def test_imported_body_runs_through_modes_json_and_den_hartog(fe_coach, capsys):
 
     fe, ana, cal = fe_coach()
     t_fe, t_ana = den_hartog(fe), den_hartog(ana, cal)
-    # mu_eff and the tuning do not depend on the modes' scaling: the FE body gives the beam's
+    # the FE body gives the beam's tuning, and Y in the beam's scaling (modal mass m_c)
+    np.testing.assert_allclose([t.mode_shape for t in t_fe], [t.mode_shape for t in t_ana], rtol=1e-5)
     np.testing.assert_allclose([t.mass_ratio for t in t_fe], [t.mass_ratio for t in t_ana], rtol=1e-5)
     np.testing.assert_allclose([t.frequency for t in t_fe], [t.frequency for t in t_ana], rtol=1e-5)
     assert main(["modes", "--vehicle", fe.origin]) == 0

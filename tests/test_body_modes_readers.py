@@ -137,6 +137,10 @@ def test_uff55_round_trip_gives_the_same_modal_model(tmp_path, monkeypatch):
         np.testing.assert_allclose(getattr(back, name), getattr(m, name), rtol=5e-6)
     np.testing.assert_allclose(back.vertical, m.vertical, rtol=5e-6, atol=1e-11)
     np.testing.assert_allclose(back.lateral, m.lateral, rtol=5e-6, atol=1e-11)
+    # a model whose z points down: --axis -z gives the same shapes, sign turned
+    assert main(["modes-import", str(path), "--out", str(out), "--line", "y=0,z=0", "--axis=-z",
+                 "--length-unit", "mm", "--mass-unit", "t"]) == 0
+    np.testing.assert_array_equal(read_body_modes(out).vertical, -back.vertical)
     # ... and the same coupled coach (lhb-tare, three imported modes): measured 2.2e-6
     import dataclasses
 

@@ -157,11 +157,10 @@ def _report(vehicle, cal, system, result, tuning) -> str:
         t0 = tuning[0]
         lines += ["", f"Den Hartog tuning on the first bending mode (bare body {cal.bare_frequencies[0]:.2f} Hz, "
                       f"modal mass {t0.modal_mass:,.0f} kg; Y normalised to "
-                      f"{'int Y^2 = L' if cb.modes is None else 'the scaling of the modes file'}):",
+                      f"{'int Y^2 = L' if cb.modes is None else 'that modal mass'}):",
                   f"  {'item':<26} {'m_e [kg]':>9} {'x [m]':>7} {'Y':>6} {'mu_eff':>7} {'f_opt':>6} "
                   f"{'f_e [Hz]':>8} {'zeta_opt':>8}"]
-        y_format = "6.2f" if cb.modes is None else "6.3g"
         for t in tuning:
-            lines.append(f"  {t.name:<26} {t.mass:9.1f} {t.position:7.2f} {t.mode_shape:{y_format}} "
+            lines.append(f"  {t.name:<26} {t.mass:9.1f} {t.position:7.2f} {t.mode_shape:6.2f} "
                          f"{t.mass_ratio:7.4f} {t.frequency_ratio:6.3f} {t.frequency:8.2f} {t.damping_ratio:8.3f}")
     return "\n".join(lines)

@@ -24,12 +24,14 @@ def register(sub):
     p.add_argument("--tol", type=float, default=1e-6, metavar="D",
                    help="tolerance of --line [model length unit] (default 1e-6)")
     p.add_argument("--along", default="x", metavar="AXIS",
-                   help="model axis from the front end to the rear: x, y, z or -x ... (default x)")
+                   help="model axis from the front end to the rear: x, y, z, or signed, written "
+                        "--along=-x (default x)")
     p.add_argument("--front", type=float, metavar="C",
                    help="coordinate of the body's front end along --along [model length unit] "
                         "(default: the selected node nearest the front)")
     p.add_argument("--axis", default="z", metavar="AXIS",
-                   help="model axis pointing up (vertical): z, y, -z ... (default z)")
+                   help="model axis pointing up (vertical): z, y, or --axis=-z when the model's z "
+                        "points down (default z)")
     p.add_argument("--lateral-axis", metavar="AXIS",
                    help="model axis pointing left, to store lateral values too (default: none)")
     p.add_argument("--length-unit", choices=tuple(LENGTH_UNITS), default="m",
