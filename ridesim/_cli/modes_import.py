@@ -4,12 +4,15 @@ from __future__ import annotations
 
 SOURCES = {".rst": "ANSYS result", ".uff": "UFF", ".unv": "UFF", ".toml": "neutral modes file"}
 
+#: One line for `ridesim --help`.
+HELP = "convert FE or modal-test car-body modes into a neutral modes file"
+
 
 def register(sub):
     from ..body_modes.select import LENGTH_UNITS, MASS_UNITS, MIN_FREQUENCY
 
     p = sub.add_parser(
-        "modes-import", help="convert FE or modal-test car-body modes into a neutral modes file",
+        "modes-import", help=HELP,
         description="Read the elastic modes of a car body from an ANSYS modal result (.rst) or a "
                     "Universal File Format file (.uff/.unv, dataset 55 with nodes in 15 or 2411), "
                     "sample them at the floor nodes chosen, and write the neutral TOML file that "
