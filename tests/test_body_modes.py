@@ -16,10 +16,10 @@ from ridesim.assembly import assemble, calibrate
 from ridesim.body_modes import BodyModes, read_body_modes, write_body_modes
 from ridesim.errors import InputError, ParameterError
 from ridesim.modal import den_hartog, modes
-from ridesim.simulation import DEFAULT_BAND, DEFAULT_POINTS, RunSpec, _fd_ride_index, _positions
-from ridesim.track import get_spectrum
 from ridesim.vehicle import load_vehicle
 from validation import beam_fe
+from validation.body_modes import fe_modes, point_masses
+from validation.body_modes import wz as _wz
 
 SPEEDS_KMH = (110.0, 160.0, 180.0)
 N_ELEMENTS = 48
@@ -30,14 +30,6 @@ def _analytic(n_modes=3):
     v = load_vehicle("lhb-tare")
     v = dataclasses.replace(v, car_body=dataclasses.replace(v.car_body, bending_modes=n_modes))
     return v, calibrate(v)
-
-
-def _fe_modes(cal, body, point_masses=(), EI=None, n_modes=3):
-    x, f, shapes = beam_fe.elastic_modes(body.length, N_ELEMENTS, EI or cal.EI, body.mass / body.length,
-                                         n_modes, point_masses)
-    return BodyModes(stations=x, frequencies=f, damping_ratios=np.full(n_modes, 0.02),
-                     modal_masses=np.ones(n_modes), vertical=shapes, mass_normalised=True,
-                     source="beam FE")
 
 
 def write_vehicle(folder, modes_path, include_equipment, name="fe-coach.toml"):
@@ -61,18 +53,9 @@ def fe_coach(tmp_path):
     def make(point_masses=(), include=False, EI=None):
         v, cal = _analytic()
         (tmp_path / "modes").mkdir(exist_ok=True)
-        write_body_modes(_fe_modes(cal, v.car_body, point_masses, EI), tmp_path / "modes" / "body.toml")
+        write_body_modes(fe_modes(v, EI or cal.EI, point_masses), tmp_path / "modes" / "body.toml")
         return load_vehicle(write_vehicle(tmp_path, "modes/body.toml", include)), v, cal
     return make
-
-
-def _wz(vehicle, cal):
-    system = assemble(vehicle, cal)
-    x = _positions(RunSpec(), vehicle, system)
-    G = system.output_matrix(x)
-    sp = get_spectrum("ore-b176-high")
-    return np.array([list(_fd_ride_index(system, G, x, DEFAULT_POINTS, sp, DEFAULT_BAND, v / 3.6).values())
-                     for v in SPEEDS_KMH])
 
 
 def test_beam_fe_round_trip_gives_the_analytic_coach(fe_coach):
@@ -100,8 +83,7 @@ def test_modes_that_contain_the_equipment_are_not_counted_twice(fe_coach):
     # (the 84 Hz third bending mode 0.9 %, the truncation shows there first) and the FD Wz within
     # 3.1e-4.
     v, _ = _analytic()
-    items = [(e.mass, e.pitch_inertia, e.position) for e in v.equipment]
-    fe, ana, cal = fe_coach(items, include=True)
+    fe, ana, cal = fe_coach(point_masses(v), include=True)
     f_ana = modes(assemble(ana, cal), damped=False).frequencies
     f_fe = modes(assemble(fe, calibrate(fe)), damped=False).frequencies
     band = f_ana < 30.0
@@ -181,12 +163,12 @@ def _good_file_dict():
 
 def test_neutral_file_round_trips_bit_for_bit(tmp_path):
     v, cal = _analytic()
-    m = _fe_modes(cal, v.car_body)
+    m = fe_modes(v, cal.EI)
     m = dataclasses.replace(m, lateral=0.5 * m.vertical, description='a "quoted" \\ description')
     back = read_body_modes(write_body_modes(m, tmp_path / "m.toml"))
     for name in ("stations", "frequencies", "damping_ratios", "modal_masses", "vertical", "lateral"):
         np.testing.assert_array_equal(getattr(back, name), getattr(m, name))
-    assert back.mass_normalised and back.description == m.description and back.source == "beam FE"
+    assert back.mass_normalised and back.description == m.description and back.source == m.source
 
 
 def test_spline_between_stations_matches_the_beam_mode_to_its_h4_error():
@@ -298,7 +280,7 @@ def test_design_refuses_to_move_items_out_of_modes_that_contain_them(fe_coach, t
     from ridesim.design.core import optimise
 
     v, _ = _analytic()
-    fe, _, _ = fe_coach([(e.mass, e.pitch_inertia, e.position) for e in v.equipment], include=True)
+    fe, _, _ = fe_coach(point_masses(v), include=True)
     r = optimise(fe.origin, items="Transformer", vary=("position",), loads=("tare",), speeds_kmh=(160,),
                  maxiter=1, popsize=2)
     name, (fr, z, x) = "Transformer", r.designs["optimum"]["Transformer"]

@@ -44,8 +44,9 @@ def test_ansys_example_frequencies_and_shapes_along_a_line(ansys_example, tmp_pa
     np.testing.assert_allclose(m.frequencies, README_FREQUENCIES, rtol=1e-11)
     np.testing.assert_allclose(m.stations, np.arange(21) * 0.25 * 0.0254, atol=1e-15)
     # The values are the result's UY at those nodes, scaled from 1 lbf s^2/in to 1 kg modal mass.
-    on_line = np.flatnonzero((np.abs(rst.mesh.nodes[:, 0] - 0.5) < 1e-9) & (np.abs(rst.mesh.nodes[:, 1] - 0.5) < 1e-9))
-    on_line = on_line[np.argsort(rst.mesh.nodes[on_line, 2])]
+    xyz = rst.mesh.nodes
+    on_line = np.flatnonzero((np.abs(xyz[:, 0] - 0.5) < 1e-9) & (np.abs(xyz[:, 1] - 0.5) < 1e-9))
+    on_line = on_line[np.argsort(xyz[on_line, 2])]
     for i in range(6):
         uy = rst.nodal_displacement(i)[1][on_line, 1]
         np.testing.assert_allclose(m.vertical[i], uy / np.sqrt(MASS_UNITS["lbf-s2/in"]), rtol=1e-12, atol=0)
@@ -101,7 +102,7 @@ def _beam_modes():
     from validation import beam_fe
 
     x, f, s = beam_fe.elastic_modes(23.54, 48, 5.1452e9, 20994.2 / 23.54, 3)
-    scale = np.max(np.abs(s), axis=1)                                 # largest |value| 1, modal mass 1/scale^2
+    scale = np.max(np.abs(s), axis=1)            # largest |value| 1, modal mass 1/scale^2
     return BodyModes(stations=x, frequencies=f, damping_ratios=[0.02, 0.015, 0.01],
                      modal_masses=1.0 / scale**2, vertical=s / scale[:, None],
                      lateral=0.3 * s / scale[:, None])
@@ -119,7 +120,8 @@ def test_uff55_round_trip_gives_the_same_modal_model(tmp_path, monkeypatch):
     uff = pyuff.UFF(str(path))
     nodes = 1000 + np.arange(m.stations.size)
     uff.write_sets(pyuff.prepare_2411(node_nums=nodes, def_cs=[0] * nodes.size, disp_cs=[0] * nodes.size,
-                                    color=[0] * nodes.size, x=1e3 * m.stations, y=np.zeros(nodes.size), z=np.zeros(nodes.size)),
+                                      color=[0] * nodes.size, x=1e3 * m.stations, y=np.zeros(nodes.size),
+                                      z=np.zeros(nodes.size)),
                    mode="overwrite")
     for i in range(m.n_modes):
         uff.write_sets(pyuff.prepare_55(

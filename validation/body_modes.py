@@ -14,7 +14,8 @@ seven items rigid, paper Table 2). Two exports, three elastic modes each:
 
 Printed: the coupled modes and the frequency-domain Wz (ORE B176 high, 1-100 m) at 110/160/180
 km/h over the front pivot, the centre and the rear pivot, each against the analytic beam with three
-modes, and the analytic beam with three modes against the preset's one.
+modes, and the analytic beam with three modes against the preset's one; then the interpolation
+errors of docs/body-modes.md.
 """
 
 from __future__ import annotations
@@ -42,17 +43,23 @@ SPEEDS_KMH = (110.0, 160.0, 180.0)
 N_ELEMENTS = 48
 
 
-def fe_modes(vehicle, EI, with_equipment: bool, n_modes: int = 3) -> BodyModes:
+def fe_modes(vehicle, EI, point_masses=(), n_modes: int = 3, what: str = "bare") -> BodyModes:
+    """The first ``n_modes`` elastic modes of the beam FE model of ``vehicle``'s body, mass-normalised,
+    at its nodes; ``EI`` [N m^2] a number or a function of x, ``point_masses`` (m, J, x) tuples."""
     cb = vehicle.car_body
-    items = [(e.mass, e.pitch_inertia, e.position) for e in vehicle.equipment] if with_equipment else []
-    x, f, shapes = beam_fe.elastic_modes(cb.length, N_ELEMENTS, EI, cb.mass / cb.length, n_modes, items)
-    what = "with the seven lhb-tare items as point masses" if with_equipment else "bare"
+    x, f, shapes = beam_fe.elastic_modes(cb.length, N_ELEMENTS, EI, cb.mass / cb.length, n_modes,
+                                         point_masses)
     return BodyModes(stations=x, frequencies=f, damping_ratios=np.full(n_modes, 0.02),
                      modal_masses=np.ones(n_modes), vertical=shapes, mass_normalised=True,
                      description=f"lhb-tare body {what}: free-free Euler-Bernoulli beam, {N_ELEMENTS} "
                                  "Hermite elements, consistent mass; EI of ridesim's calibration "
                                  "(13.50 Hz with the items rigid); 2 % modal damping as the preset",
                      source=f"validation/body_modes.py ({what})")
+
+
+def point_masses(vehicle) -> list:
+    """(m [kg], J [kg m^2], x [m]) of every equipment item, as the FE model's rigid point masses."""
+    return [(e.mass, e.pitch_inertia, e.position) for e in vehicle.equipment]
 
 
 def write_example(folder: Path, name: str, modes_obj: BodyModes, with_equipment: bool) -> Path:
@@ -80,6 +87,31 @@ def wz(vehicle, cal) -> np.ndarray:
                      for v in SPEEDS_KMH])
 
 
+def interpolation_errors(stations=(13, 25, 49)) -> None:
+    """Print the table of docs/body-modes.md: largest error over the body of four interpolants of
+    the analytic free-free beam's first three modes, as a fraction of each mode's peak value."""
+    from scipy.interpolate import Akima1DInterpolator, CubicSpline, PchipInterpolator
+
+    from ridesim import beam
+
+    L, xf = 23.54, np.linspace(0.0, 23.54, 2001)
+    kinds = {"not-a-knot": CubicSpline, "natural": lambda x, y: CubicSpline(x, y, bc_type="natural"),
+             "PCHIP": PchipInterpolator, "Akima": Akima1DInterpolator}
+    print("\ninterpolation between stations, error / peak of modes 1, 2, 3 (mode 1 slope error / peak slope)")
+    for n in stations:
+        xs = np.linspace(0.0, L, n)
+        cells = []
+        for name, make in kinds.items():
+            errs = []
+            for k in (1, 2, 3):
+                f = make(xs, beam.mode_shape(xs, L, k))
+                errs.append(np.max(np.abs(f(xf) - beam.mode_shape(xf, L, k))) / 2.0)
+            d = beam.mode_shape(xf, L, 1, 1)
+            slope = np.max(np.abs(make(xs, beam.mode_shape(xs, L, 1))(xf, 1) - d)) / np.max(np.abs(d))
+            cells.append(f"{name} {', '.join(f'{e:.1e}' for e in errs)} ({slope:.1e})")
+        print(f"  {n:3d} stations: " + " | ".join(cells))
+
+
 def main() -> int:
     import tempfile
 
@@ -96,7 +128,8 @@ def main() -> int:
     HERE.mkdir(exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         for with_eq in (False, True):
-            m = fe_modes(ana, cal.EI, with_eq)
+            m = fe_modes(ana, cal.EI, point_masses(ana) if with_eq else (),
+                         what="with the seven lhb-tare items as point masses" if with_eq else "bare")
             folder = HERE if with_eq else Path(tmp)
             v = load_vehicle(write_example(folder, "lhb-tare-fe" if with_eq else "bare", m, with_eq))
             c = calibrate(v)
@@ -113,6 +146,7 @@ def main() -> int:
             for i, s in enumerate(SPEEDS_KMH):
                 print(f"  {s:5.0f}  " + "  ".join(f"{w[i, j]:.5f} (beam {w_ana[i, j]:.5f})"
                                                    for j in range(len(DEFAULT_POINTS))))
+    interpolation_errors()
     print(f"\nwrote {HERE / 'lhb-tare-fe.toml'} and {HERE / 'lhb-tare-fe-modes.toml'}")
     return 0
 

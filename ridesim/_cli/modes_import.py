@@ -43,7 +43,7 @@ def register(sub):
                    help="mass unit of the model (default kg; t for mm-t-s models)")
     p.add_argument("--modes", metavar="LIST",
                    help="the source's mode numbers to import (1-based), e.g. 7,8,10 "
-                        f"(default: every mode at or above --min-frequency)")
+                        "(default: every mode at or above --min-frequency)")
     p.add_argument("--min-frequency", type=float, default=MIN_FREQUENCY, metavar="HZ",
                    help=f"lowest frequency imported without --modes [Hz] (default {MIN_FREQUENCY:g}: "
                         "skips a free model's rigid-body modes)")

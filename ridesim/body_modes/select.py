@@ -105,9 +105,9 @@ def floor_nodes(numbers, coords, sel: Selection, where: str) -> tuple[np.ndarray
         idx = np.flatnonzero(mask)
         if idx.size == 0:
             text = ", ".join(f"{k} = {v:g}" for k, v in sel.line.items())
+            spans = ", ".join(f"{k} {coords[:, i].min():g} to {coords[:, i].max():g}" for k, i in AXES.items())
             raise InputError(f"{where}: no node lies on the line {text} (within {sel.tol:g} "
-                             f"{sel.length_unit}); the model spans " + ", ".join(
-                                 f"{k} {coords[:, i].min():g} to {coords[:, i].max():g}" for k, i in AXES.items()))
+                             f"{sel.length_unit}); the model spans {spans}")
     c = sa * coords[idx, ia]
     front = c.min() if sel.front is None else sa * sel.front
     order = np.argsort(c, kind="stable")
