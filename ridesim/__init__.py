@@ -7,7 +7,7 @@ do not load NumPy, SciPy, Numba and h5py before they are needed.
 
 import importlib
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 from .errors import InputError, ParameterError, RidesimError  # noqa: E402
 

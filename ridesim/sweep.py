@@ -8,7 +8,8 @@ The stages of a sweep, each a function of its own so that its cost shows in the 
    ``batch`` of them. A batch is the unit of work, here and on a cluster.
 2. :func:`run_batch` does everything for one batch and is the only function a worker runs:
    :func:`prepare` each run (system, evaluation points, track inputs: a :class:`PreparedRun`),
-   :func:`step` them together through :func:`ridesim.integrate.newmark_batch`, and
+   :func:`stack` their inputs, :func:`step` them together through
+   :func:`ridesim.integrate.newmark_batch` (the "kernel" stage), and
    :func:`evaluate` each (ride index per point and method, the frequency-domain check from the
    cached response of :mod:`ridesim.frequency`, the :class:`~ridesim.simulation.RunResult`).
 3. :func:`run_sweep` runs the batches one after the other, or submits them to any
@@ -121,18 +122,22 @@ def prepare(spec: RunSpec, systems: dict) -> PreparedRun:
                        spectrum=spectrum, track=track)
 
 
-def step(runs: list, on_chunk=None):
-    """Step prepared runs of one batch together (they share their system and evaluation points)."""
-    from .integrate import newmark_batch
-
+def stack(runs: list):
+    """The output matrix and the stacked inputs (r, m, nt) of the prepared runs of one batch."""
     system = runs[0].system
     G = system.output_matrix(runs[0].positions)
     if any(not np.array_equal(system.output_matrix(r.positions), G) for r in runs[1:]):
         raise InputError("runs batched together must share their evaluation points")
-    etas = np.stack([r.inputs.eta for r in runs])
-    eta_dots = np.stack([r.inputs.eta_dot for r in runs])
-    return G, newmark_batch(system, etas, eta_dots, runs[0].spec.dt, outputs=G, initial="static",
-                            disp_vel=True, keep_states=runs[0].spec.keep_states, on_chunk=on_chunk)
+    return G, np.stack([r.inputs.eta for r in runs]), np.stack([r.inputs.eta_dot for r in runs])
+
+
+def step(runs: list, G, etas, eta_dots, on_chunk=None):
+    """Step the prepared runs of one batch together through the compiled integrator."""
+    from .integrate import newmark_batch
+
+    return newmark_batch(runs[0].system, etas, eta_dots, runs[0].spec.dt, outputs=G,
+                         initial="static", disp_vel=True, keep_states=runs[0].spec.keep_states,
+                         on_chunk=on_chunk)
 
 
 def ride_indices(run: PreparedRun, acc: np.ndarray) -> list:
@@ -172,8 +177,10 @@ def run_batch(batch: Batch, on_chunk=None, systems: dict | None = None) -> Batch
         _system_for(s, systems)
     clock.lap("prepare")
     runs = [prepare(s, systems) for s in batch.specs]
+    G, etas, eta_dots = stack(runs)
     clock.lap("inputs")
-    G, res = step(runs, on_chunk)
+    res = step(runs, G, etas, eta_dots, on_chunk)
+    del etas, eta_dots
     clock.lap("kernel")
     vehicle_dicts: dict = {}
     results = []

@@ -186,3 +186,30 @@ def test_simulate_over_a_measured_profile_file(tmp_path, capsys):
     assert main(["simulate", "--profile", str(sample), "--speeds", "160", "--duration", "60",
                  "--out", str(too_long)]) == 2
     assert "600 m long" in capsys.readouterr().err and not too_long.exists()
+
+
+def test_store_levels_timings_and_runs_of_the_old_realisation(tmp_path, capsys):
+    """--store summary writes no histories; --timings reports the stages and the writing; a file
+    of runs made with ridesim 0.1's track inputs (--realisation profile) is resumed with the new
+    default beside them, and the note says so."""
+    out = tmp_path / "s.h5"
+    assert main(["simulate", *QUICK, "--store", "summary", "--timings", "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert "ride indices and parameters written" in captured.out
+    assert "timings: 2 runs, 30002 run-steps" in captured.err and "write " in captured.err
+    with h5py.File(out, "r") as h5:
+        assert h5.attrs["store"] == "summary"
+        assert all("outputs" not in g for g in h5["runs"].values())
+    assert main(["simulate", *QUICK, "--all-dofs", "--store", "outputs", "--out", str(out)]) == 2
+    assert "--all-dofs stores every DOF" in capsys.readouterr().err
+
+    old = tmp_path / "old.h5"
+    assert main(["simulate", *QUICK, "--realisation", "profile", "--out", str(old)]) == 0
+    capsys.readouterr()
+    assert main(["simulate", *QUICK, "--realisation", "profile", "--resume", "--out", str(old)]) == 0
+    assert "2 of 2 runs already in" in capsys.readouterr().err
+    assert main(["simulate", *QUICK, "--resume", "--out", str(old)]) == 0
+    err = capsys.readouterr().err
+    assert "2 of the runs to compute are in" in err and "--realisation profile" in err
+    runs = read_summary(old)
+    assert len(runs) == 4 and len({r["run"] for r in runs}) == 4

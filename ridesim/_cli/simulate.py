@@ -58,6 +58,8 @@ def register(sub):
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the batches on the workers of a running Dask scheduler "
                         "(e.g. tcp://host:8786, one started by dask-jobqueue)")
+    p.add_argument("--timings", action="store_true",
+                   help="print the seconds spent in each stage of the sweep and in writing the file")
     p.add_argument("--out", default="ridesim-results.h5", metavar="FILE.h5", help="result file (default ridesim-results.h5)")
     p.add_argument("--resume", action="store_true", help="add only the runs missing from an existing --out file")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
@@ -93,10 +95,14 @@ class _Progress:
 
 
 def run(args) -> int:
+    import dataclasses
+    import time
+
     from ..comfort import SPERLING_METHODS, rating
     from ..errors import InputError
     from ..simulation import DEFAULT_BAND, DEFAULT_DURATION, DEFAULT_TRACK, RunSpec, run_sweep
     from ..store import ResultFile
+    from ..sweep import SweepTimes
 
     from . import _checks
 
@@ -192,14 +198,31 @@ def run(args) -> int:
         if args.resume and len(todo) < len(specs):
             print(f"resume: {len(specs) - len(todo)} of {len(specs)} runs already in {args.out}",
                   file=sys.stderr)
+        older = sum(dataclasses.replace(s, realisation="profile").key() in done_keys for s in todo
+                    if s.realisation != "profile")
+        if args.resume and older:
+            print(f"resume: {older} of the runs to compute are in {args.out} with the track inputs "
+                  "of ridesim 0.1 (--realisation profile); they are computed again with "
+                  f"--realisation {args.realisation} beside them; give --realisation profile to "
+                  "resume those instead", file=sys.stderr)
+        times, write = SweepTimes(), [0.0]
+
+        def on_result(result):
+            t0 = time.perf_counter()
+            store.write_run(result, command)
+            write[0] += time.perf_counter() - t0
+
+        start = time.perf_counter()
         with executor(args.workers, args.scheduler) as ex:
             try:
-                run_sweep(todo, on_result=lambda r: store.write_run(r, command),
-                          progress=_Progress(), batch=batch, keep=False, executor=ex)
+                run_sweep(todo, on_result=on_result, progress=_Progress(), batch=batch, keep=False,
+                          executor=ex, times=times)
             except RuntimeError as exc:   # the executor lost a batch for good
                 written = len(store.keys()) - len(done_keys)
                 raise InputError(f"{exc}; {written} runs were written to {args.out}: "
                                  "run the same command with --resume to compute the rest") from None
+        if args.timings:
+            _print_timings(times, write[0], time.perf_counter() - start, args.out)
 
     from ..store import read_summary
 
@@ -231,6 +254,18 @@ def run(args) -> int:
     what = "ride indices and parameters" if store_level == "summary" else "time histories and parameters"
     print(f"{what} written to {args.out} (see `ridesim info {args.out}`)")
     return 0
+
+
+def _print_timings(times, write: float, wall: float, out: str):
+    """Stage seconds (summed over the batches, wherever they ran), the writing and the wall time."""
+    import os
+
+    stages = ", ".join(f"{k} {v:.2f}" for k, v in times.seconds.items())
+    size = os.path.getsize(out) if os.path.exists(out) else 0
+    rate = times.run_steps / times.seconds["kernel"] if times.seconds["kernel"] > 0 else float("nan")
+    print(f"timings: {times.runs} runs, {times.run_steps} run-steps; compute [s]: {stages} "
+          f"(total {times.total():.2f}; kernel {rate:.3g} run-steps/s); write {write:.2f} s; "
+          f"wall {wall:.2f} s; file {size / 1e6:.1f} MB", file=sys.stderr)
 
 
 def _no_lateral_run(vehicle, load, track) -> str:
