@@ -259,7 +259,7 @@ def spectrum_wheel_inputs(spectrum, speed, axle_positions, dt=1e-3, duration=60.
     start = np.exp(2j * np.pi * np.outer(spread - offsets, k * dn))  # (wheelsets, lines)
     lines[:axles.size, k] = (0.5 * m * amp * rot) * start
     lines[axles.size:, k] = lines[:axles.size, k] * (2j * np.pi * V * dn * k)
-    both = _fft.irfft(lines, m, axis=1, workers=-1)[:, :nt]  # rows split over the cores
+    both = _fft.irfft(lines, m, axis=1)[:, :nt]
     inputs = WheelInputs(t=np.arange(nt) * dt, eta=both[:axles.size], eta_dot=both[axles.size:],
                          speed=V, axle_positions=axles, s0=spread, dt=dt, source=str(spectrum.name))
     info = dict(method="wheel-fft", period_m=float(m * dx), lines=int(k.size), dx_m=float(dx),

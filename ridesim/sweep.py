@@ -168,8 +168,13 @@ def fd_ride_index(run: PreparedRun, G) -> dict:
                           s.speed_kmh / 3.6, direction=s.direction)
 
 
-def run_batch(batch: Batch, on_chunk=None, systems: dict | None = None) -> BatchOutcome:
-    """Everything for one batch, from the run definitions to the results (see the module)."""
+def run_batch(batch: Batch, on_chunk=None, systems: dict | None = None,
+              histories: bool = True) -> BatchOutcome:
+    """Everything for one batch, from the run definitions to the results (see the module).
+
+    With ``histories=False`` the results carry no time histories (``t``, ``eta``, ``eta_dot``,
+    ``acc``, ``disp`` of length 0 along time, no ``q``): what a sweep stored at the summary level
+    needs, without moving the histories from a worker to the writer."""
     times = SweepTimes()
     clock = _Clock(times)
     systems = {} if systems is None else systems
@@ -197,16 +202,18 @@ def run_batch(batch: Batch, on_chunk=None, systems: dict | None = None) -> Batch
             vehicle_dicts[vid] = run.vehicle.to_dict()
         system = run.system
         inputs = run.inputs
+        end = None if histories else k0     # [k0:k0]: no samples
         results.append(RunResult(
-            spec=s, t=inputs.t[k0:] - inputs.t[k0], eta=inputs.eta[:, k0:],
-            eta_dot=inputs.eta_dot[:, k0:], acc=acc, disp=np.ascontiguousarray(res.disp[r][:, k0:]),
+            spec=s, t=inputs.t[k0:end] - inputs.t[k0], eta=inputs.eta[:, k0:end],
+            eta_dot=inputs.eta_dot[:, k0:end], acc=acc[:, :None if histories else 0],
+            disp=np.ascontiguousarray(res.disp[r][:, k0:end]),
             positions=run.positions, ride_indices=ri, ride_index_fd=fd,
             vehicle=vehicle_dicts[vid], track=run.track,
             system=dict(EI_Nm2=system.meta.get("EI"), calibration=system.meta.get("calibration"),
                         direction=s.direction, input_labels=list(system.input_labels),
                         dof_labels=list(system.dof_labels),
                         axle_positions_m=[float(v) for v in system.input_positions]),
-            q=None if res.q is None else res.q[r][:, k0:]))
+            q=None if res.q is None or not histories else res.q[r][:, k0:]))
         clock.lap("results")
     times.runs = len(runs)
     times.run_steps = int(sum(r.inputs.t.size for r in runs))
@@ -218,7 +225,8 @@ _INPUT_ERRORS = (InputError, ParameterError)
 
 
 def run_sweep(specs, on_result=None, progress=None, batch: int = 8, keep: bool = True,
-              executor=None, times: SweepTimes | None = None, retries: int = 2) -> list:
+              executor=None, times: SweepTimes | None = None, retries: int = 2,
+              histories: bool = True) -> list:
     """Run a list of :class:`~ridesim.simulation.RunSpec`; call ``on_result(result)`` as each
     run completes.
 
@@ -245,6 +253,8 @@ def run_sweep(specs, on_result=None, progress=None, batch: int = 8, keep: bool =
         standard-library pool. Without it the batches run here, one after the other.
     times : SweepTimes, optional
         Receives the seconds of each stage, summed over the batches.
+    histories : bool
+        False: the results carry the ride indices and parameters only (see :func:`run_batch`).
     retries : int
         Times a batch is submitted again after it failed for a reason other than its input (a
         worker that died, a lost connection). Dask itself already reschedules the tasks of a
@@ -284,16 +294,16 @@ def run_sweep(specs, on_result=None, progress=None, batch: int = 8, keep: bool =
             if progress:
                 def on_chunk(fraction, base=done, size=len(b.indices)):
                     progress(base + fraction * size, total)
-            deliver(run_batch(b, on_chunk, systems))
+            deliver(run_batch(b, on_chunk, systems, histories))
         return results
-    _run_on(executor, batches, deliver, retries)
+    _run_on(executor, batches, deliver, retries, histories)
     return results
 
 
-def _run_on(executor, batches, deliver, retries):
+def _run_on(executor, batches, deliver, retries, histories=True):
     """Submit every batch, deliver each outcome as it completes, resubmit a batch whose worker
     failed (up to ``retries`` times); on an input error cancel the rest and raise it."""
-    pending = {executor.submit(run_batch, b): (b, 0) for b in batches}
+    pending = {executor.submit(run_batch, b, None, None, histories): (b, 0) for b in batches}
     try:
         while pending:
             finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
@@ -308,7 +318,7 @@ def _run_on(executor, batches, deliver, retries):
                         raise RuntimeError(f"a batch of {len(b.indices)} runs failed {tries + 1} "
                                            f"times on the executor ({type(exc).__name__}: {exc})"
                                            ) from exc
-                    pending[executor.submit(run_batch, b)] = (b, tries + 1)
+                    pending[executor.submit(run_batch, b, None, None, histories)] = (b, tries + 1)
                     continue
                 deliver(outcome)
     finally:

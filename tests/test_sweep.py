@@ -197,3 +197,12 @@ def test_simulate_on_workers_killed_with_sigkill_then_resumed_completes_the_rest
         run = read_run(out, ref.spec.name())
         np.testing.assert_array_equal(run["acc"], ref.acc)
         np.testing.assert_array_equal(run["eta"], ref.eta)
+
+
+def test_a_sweep_without_histories_keeps_every_ride_index(serial):
+    """histories=False (the summary store level) drops the time histories, nothing else."""
+    slim = run_sweep(SPECS[:2], batch=2, histories=False)
+    for a, b in zip(serial, slim):
+        assert b.acc.shape == (3, 0) and b.eta.shape == (4, 0) and b.t.size == 0 and b.q is None
+        assert a.ride_indices == b.ride_indices and a.ride_index_fd == b.ride_index_fd
+        assert a.track == b.track and a.vehicle == b.vehicle

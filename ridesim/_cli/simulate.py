@@ -216,7 +216,7 @@ def run(args) -> int:
         with executor(args.workers, args.scheduler) as ex:
             try:
                 run_sweep(todo, on_result=on_result, progress=_Progress(), batch=batch, keep=False,
-                          executor=ex, times=times)
+                          executor=ex, times=times, histories=store_level != "summary")
             except RuntimeError as exc:   # the executor lost a batch for good
                 written = len(store.keys()) - len(done_keys)
                 raise InputError(f"{exc}; {written} runs were written to {args.out}: "
