@@ -73,12 +73,10 @@ def child_one_core(seeds) -> dict:
 def dask(seeds, workers) -> dict:
     import distributed
 
-    from ridesim.cluster import WORKER_ENV
+    from ridesim.cluster import local_cluster
 
     t0 = time.perf_counter()
-    with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None,
-                                  env=dict(WORKER_ENV)) as cluster, distributed.Client(cluster) as client:
+    with local_cluster(workers) as cluster, distributed.Client(cluster) as client:
         start = time.perf_counter() - t0
         from ridesim.sweep import run_sweep
 

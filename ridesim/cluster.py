@@ -20,6 +20,27 @@ EXTRA = 'pip install -e ".[dask]"  (or: pip install "distributed>=2024.1")'
 #: one thread in each worker, since the workers already occupy the cores.
 WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
               "MKL_NUM_THREADS": "1"}
+#: glibc's trim threshold in the workers [bytes]. Dask starts its workers with 64 kB, so that they
+#: hand freed memory back to the system at once; a run allocates and frees its inputs and outputs
+#: (megabytes each) over and over, and with 64 kB every reuse faults the pages in again: the wheel
+#: inputs took 1.6 times as long in a worker as in this process (10.5 against 6.8 ms a run,
+#: measured). Workers started elsewhere (--scheduler) can be given it in their environment.
+MALLOC_TRIM_THRESHOLD = 1 << 30
+
+
+def local_cluster(workers: int):
+    """A ``distributed.LocalCluster`` of ``workers`` processes for ridesim's batches: one thread
+    each, loopback only, no dashboard, :data:`WORKER_ENV` and :data:`MALLOC_TRIM_THRESHOLD`."""
+    distributed = _distributed()
+    import dask
+
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError(f"--workers {workers!r}: give a whole number of worker processes >= 1")
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
+                          MALLOC_TRIM_THRESHOLD}):
+        return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                        host="127.0.0.1", dashboard_address=None,
+                                        env=dict(WORKER_ENV))
 
 
 def _distributed():
@@ -52,11 +73,7 @@ def executor(workers: int | None = None, scheduler: str | None = None):
         return
     distributed = _distributed()
     if workers is not None:
-        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-            raise InputError(f"--workers {workers!r}: give a whole number of worker processes >= 1")
-        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                           host="127.0.0.1", dashboard_address=None,
-                                           env=dict(WORKER_ENV))
+        cluster = local_cluster(workers)
         try:
             with distributed.Client(cluster) as client:
                 yield client.get_executor()

@@ -250,7 +250,11 @@ def run_sweep(specs, on_result=None, progress=None, batch: int = 8, keep: bool =
         a long sweep written run by run through ``on_result`` keeps no time histories in memory.
     executor : concurrent.futures.Executor, optional
         Run the batches there: ``distributed.Client(...).get_executor()`` (a Dask cluster), or a
-        standard-library pool. Without it the batches run here, one after the other.
+        standard-library pool. Without it the batches run here, one after the other. A process
+        pool must start its workers with "spawn" or "forkserver"
+        (``ProcessPoolExecutor(mp_context=multiprocessing.get_context("spawn"))``): a forked child
+        of a process whose compiled kernel has started its OpenMP threads is killed by the
+        OpenMP runtime.
     times : SweepTimes, optional
         Receives the seconds of each stage, summed over the batches.
     histories : bool
@@ -303,6 +307,14 @@ def run_sweep(specs, on_result=None, progress=None, batch: int = 8, keep: bool =
 def _run_on(executor, batches, deliver, retries, histories=True):
     """Submit every batch, deliver each outcome as it completes, resubmit a batch whose worker
     failed (up to ``retries`` times); on an input error cancel the rest and raise it."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    context = getattr(executor, "_mp_context", None)
+    if isinstance(executor, ProcessPoolExecutor) and context is not None and \
+            context.get_start_method() == "fork":
+        raise InputError("a ProcessPoolExecutor that forks its workers cannot run ridesim's "
+                         "compiled kernel (OpenMP kills a forked child): create it with "
+                         "mp_context=multiprocessing.get_context('spawn')")
     pending = {executor.submit(run_batch, b, None, None, histories): (b, 0) for b in batches}
     try:
         while pending:

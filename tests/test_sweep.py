@@ -106,22 +106,22 @@ def test_a_batch_that_keeps_failing_is_reported_and_input_errors_are_not_retried
 
 # ------------------------------------------------------------------------------ Dask cluster
 
-distributed = pytest.importorskip("distributed", reason="dask.distributed is not installed "
-                                  "(pip install -e '.[dask]'); the Dask tests are skipped")
+def _distributed():
+    return pytest.importorskip("distributed", reason="dask.distributed is not installed "
+                               "(pip install -e '.[dask]'); the Dask tests are skipped")
 
 
 @pytest.fixture(scope="module")
 def cluster():
-    from ridesim.cluster import WORKER_ENV
+    _distributed()
+    from ridesim.cluster import local_cluster
 
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None,
-                                  env=dict(WORKER_ENV)) as c:
+    with local_cluster(2) as c:
         yield c
 
 
 def test_a_local_dask_cluster_gives_the_serial_results_bit_for_bit(cluster, serial):
-    with distributed.Client(cluster) as client:
+    with _distributed().Client(cluster) as client:
         results = run_sweep(SPECS, batch=2, executor=client.get_executor())
     for a, b in zip(serial, results):
         _same(a, b)
@@ -130,7 +130,7 @@ def test_a_local_dask_cluster_gives_the_serial_results_bit_for_bit(cluster, seri
 def test_a_worker_killed_mid_sweep_loses_no_run(cluster, serial):
     """Kill the worker process that is computing a batch: Dask runs the batch again on the other
     worker (its nanny restarts the dead one); every run arrives once, with the serial bits."""
-    with distributed.Client(cluster) as client:
+    with _distributed().Client(cluster) as client:
         seen, killed = [], []
 
         def kill_a_busy_worker(result):
@@ -169,6 +169,7 @@ def test_simulate_on_workers_killed_with_sigkill_then_resumed_completes_the_rest
     undamaged, with the bits of the serial API run."""
     from ridesim.store import read_run, read_summary, verify_runs
 
+    _distributed()
     specs = sweep_specs(speeds=(110, 130, 150, 170), seeds=(1, 2), duration=5.0)   # the command's
     out = tmp_path / "r.h5"
     cmd = [sys.executable, "-m", "ridesim.cli", "simulate", "--direction", "vertical",
@@ -206,3 +207,16 @@ def test_a_sweep_without_histories_keeps_every_ride_index(serial):
         assert b.acc.shape == (3, 0) and b.eta.shape == (4, 0) and b.t.size == 0 and b.q is None
         assert a.ride_indices == b.ride_indices and a.ride_index_fd == b.ride_index_fd
         assert a.track == b.track and a.vehicle == b.vehicle
+
+
+def test_a_spawned_process_pool_works_and_a_forking_one_is_refused(serial):
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        results = run_sweep(SPECS[:2], batch=2, executor=ex)
+    for a, b in zip(serial, results):
+        _same(a, b)
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as ex:
+        with pytest.raises(InputError, match="get_context\\('spawn'\\)"):
+            run_sweep(SPECS[:2], batch=2, executor=ex)
