@@ -196,6 +196,14 @@ def interleave(a: WheelInputs, c: WheelInputs) -> WheelInputs:
 MIN_PERIODS = 10.0
 
 
+def check_synthesis_step(speed: float, dt: float, lambda_min: float):
+    """The track a step covers, V dt, must not exceed half the shortest wavelength of the band."""
+    if speed * dt > lambda_min / 2:
+        raise InputError(f"at {speed:g} m/s a step of {dt:g} s covers {speed * dt:g} m of track, more "
+                         f"than half the shortest wavelength {lambda_min:g} m of the band: use "
+                         f"dt <= {lambda_min / 2 / speed:g} s or a longer shortest wavelength")
+
+
 def spectrum_wheel_inputs(spectrum, speed, axle_positions, dt=1e-3, duration=60.0, band=None,
                           seed=None) -> tuple[WheelInputs, dict]:
     """Wheel inputs of a seeded random profile with a given spectrum, synthesised on the time grid.
@@ -244,10 +252,8 @@ def spectrum_wheel_inputs(spectrum, speed, axle_positions, dt=1e-3, duration=60.
         raise InputError(f"axle positions must be a 1-D array of finite values [m]; got {axles!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError(f"seed must be a non-negative integer; got {seed!r}")
+    check_synthesis_step(V, dt, lo)
     dx = V * dt
-    if dx > lo / 2:
-        raise InputError(f"at {V:g} m/s a step of {dt:g} s covers {dx:g} m of track, more than half "
-                         f"the shortest wavelength {lo:g} m of the band: use dt <= {lo / 2 / V:g} s")
     offsets = axles - axles.min()
     spread = float(offsets.max())
     nt = int(math.floor(duration / dt + 1e-9)) + 1

@@ -10,14 +10,15 @@ What a run does, in order:
 
 1. load and calibrate the vehicle, assemble its LinearSystem (EI calibrated on the vehicle's own
    file, so tare and loaded share the body structure);
-2. realise the track profile with the run's seed over the wavelength band, long enough for the
-   settling time plus the evaluated duration plus the wheelset spread (a measured profile is
-   resampled instead);
-3. build the four wheel inputs eta_j(t) = z(s0 + V t - (x_j - x_1)) and their derivatives;
-4. integrate with Newmark average acceleration from the static equilibrium on the track at t = 0;
-5. drop the first ``settle`` seconds (the start transient) and compute the Sperling ride index of
+2. build the four wheel inputs eta_j(t) = z(s0 + V t - (x_j - x_1)) and their derivatives from
+   the track: for a named spectrum synthesised with the run's seed on the time grid at each
+   wheelset (``realisation="wheel-fft"``, :func:`ridesim.excitation.spectrum_wheel_inputs`) or
+   from a profile realised along the track and splined (``"profile"``); a measured profile is
+   band-limited and splined;
+3. integrate with Newmark average acceleration from the static equilibrium on the track at t = 0;
+4. drop the first ``settle`` seconds (the start transient) and compute the Sperling ride index of
    the vertical car-body acceleration at each evaluation point with each method;
-6. compute the frequency-domain ride index at the same points from the exact response PSD for the
+5. compute the frequency-domain ride index at the same points from the exact response PSD for the
    same spectrum and band (named-spectrum runs only), as a check on the time-domain value.
 """
 
@@ -120,6 +121,7 @@ class RunResult:
     track: dict                    #: track definition (spectrum/profile, band, seed, method, dx)
     system: dict                   #: EI, calibration, DOF labels
     q: np.ndarray | None = None    #: (n, nt) all DOFs, when kept
+    # (a sweep run with ``histories=False`` leaves t, eta, eta_dot, acc and disp with 0 samples)
     software_version: str = __version__
     meta: dict = field(default_factory=dict)
 
@@ -205,7 +207,7 @@ def check_runs(specs, batch: int = 8) -> tuple[float, float]:
         For the first bad run, naming the value; for a sweep whose estimated memory exceeds what
         this machine has available, with the estimate.
     """
-    from .excitation import kmh_to_ms
+    from .excitation import check_synthesis_step, kmh_to_ms
     from .track import get_spectrum, read_profile_csv
     from .track.spectra import _band
 
@@ -213,13 +215,15 @@ def check_runs(specs, batch: int = 8) -> tuple[float, float]:
     for s in specs:
         _check_spec(s)
         if s.profile is None:
-            get_spectrum(s.track)
+            spectrum = get_spectrum(s.track)
             if s.direction == "lateral":
                 from .simulation_lateral import check_lateral_track
 
                 check_lateral_track(s.track)
             if s.band is not None:
                 _band(s.band)
+            if s.realisation == "wheel-fft":
+                check_synthesis_step(kmh_to_ms(s.speed_kmh), s.dt, _band(s.band, spectrum)[0])
     memory, seconds = estimate_sweep(specs, batch=batch)
     have = available_memory()
     if have and memory > have:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 
 def available_memory() -> int:
@@ -62,7 +63,13 @@ def estimate_sweep(specs, batch: int = 8, n_dof: int = 40) -> tuple[float, float
         rows = 2 * (16 + 4 * len(s.points) + (n_dof if s.keep_states else 0))
         peak_inputs = max(peak_inputs, 8.0 * nt * rows)
         seconds += nt * STEP_SECONDS
-        if s.profile is None:
+        if s.profile is None and getattr(s, "realisation", "profile") == "wheel-fft":
+            # one inverse FFT of m >= nt points per wheelset input and quantity (ridesim.excitation)
+            m = nt + 1000.0
+            mem, t = 8.0 * 16 * m * 2, 2e-8 * 16 * m * max(1.0, math.log2(m))
+            peak_track = max(peak_track, mem)
+            seconds += t
+        elif s.profile is None:
             if s.track not in spectra:
                 spectra[s.track] = get_spectrum(s.track)
             band = s.band or spectra[s.track].default_band
