@@ -202,11 +202,14 @@ def run_batch(batch: Batch, on_chunk=None, systems: dict | None = None,
             vehicle_dicts[vid] = run.vehicle.to_dict()
         system = run.system
         inputs = run.inputs
-        end = None if histories else k0     # [k0:k0]: no samples
+        if histories:
+            t, eta, eta_dot = inputs.t[k0:] - inputs.t[k0], inputs.eta[:, k0:], inputs.eta_dot[:, k0:]
+            disp = np.ascontiguousarray(res.disp[r][:, k0:])
+        else:   # empty arrays, not views: nothing of the run's histories is kept alive
+            t, eta, eta_dot = np.empty(0), np.empty((inputs.eta.shape[0], 0)), np.empty((inputs.eta.shape[0], 0))
+            acc = disp = np.empty((acc.shape[0], 0))
         results.append(RunResult(
-            spec=s, t=inputs.t[k0:end] - inputs.t[k0], eta=inputs.eta[:, k0:end],
-            eta_dot=inputs.eta_dot[:, k0:end], acc=acc[:, :None if histories else 0],
-            disp=np.ascontiguousarray(res.disp[r][:, k0:end]),
+            spec=s, t=t, eta=eta, eta_dot=eta_dot, acc=acc, disp=disp,
             positions=run.positions, ride_indices=ri, ride_index_fd=fd,
             vehicle=vehicle_dicts[vid], track=run.track,
             system=dict(EI_Nm2=system.meta.get("EI"), calibration=system.meta.get("calibration"),

@@ -2,7 +2,7 @@
 
 The runs written here are small synthetic :class:`RunResult` objects (no simulation), so that each
 stage of a write can be interrupted quickly: an exception, SIGTERM or SIGINT delivered inside
-the write by a monkeypatched step of ``ridesim.store``.
+the write by a monkeypatched step of ``ridesim.store.write``.
 """
 
 import os
@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from ridesim import store
+from ridesim.store import write as store_write
 from ridesim.cli import main
 from ridesim.errors import InputError
 from ridesim.simulation import RunResult, RunSpec
@@ -67,7 +68,7 @@ STAGES = [("_dataset", k) for k in range(6)] + [("_land_run", 0), ("_write_summa
 
 @pytest.mark.parametrize("step, k", STAGES)
 def test_exception_inside_a_write_leaves_only_complete_runs(two_runs, monkeypatch, step, k):
-    real = getattr(store, step)
+    real = getattr(store_write, step)
     calls = []
 
     def failing(*args, **kw):
@@ -76,7 +77,7 @@ def test_exception_inside_a_write_leaves_only_complete_runs(two_runs, monkeypatc
             raise RuntimeError("disk on fire")
         return real(*args, **kw)
 
-    monkeypatch.setattr(store, step, failing)
+    monkeypatch.setattr(store_write, step, failing)
     with ResultFile(two_runs, resume=True) as f, pytest.raises(RuntimeError, match="disk on fire"):
         f.write_run(fake_result(130.0))
     monkeypatch.undo()
@@ -97,7 +98,7 @@ def test_signal_inside_a_write_is_acted_on_after_the_run_lands(two_runs, monkeyp
         seen["runs"] = _complete_runs(two_runs)
         raise Terminated
 
-    real = getattr(store, step)
+    real = getattr(store_write, step)
     calls = []
 
     def signalling(*args, **kw):
@@ -109,7 +110,7 @@ def test_signal_inside_a_write_is_acted_on_after_the_run_lands(two_runs, monkeyp
     old = signal.signal(signal.SIGTERM, on_term)
     old_int = signal.signal(signal.SIGINT, signal.default_int_handler)  # even where SIGINT is ignored
     try:
-        monkeypatch.setattr(store, step, signalling)
+        monkeypatch.setattr(store_write, step, signalling)
         with ResultFile(two_runs, resume=True) as f:
             with pytest.raises(Terminated if sig == signal.SIGTERM else KeyboardInterrupt):
                 f.write_run(fake_result(130.0))
@@ -123,7 +124,7 @@ def test_signal_inside_a_write_is_acted_on_after_the_run_lands(two_runs, monkeyp
 
 
 def test_interrupted_first_run_of_a_new_file_leaves_nothing(tmp_path, monkeypatch):
-    monkeypatch.setattr(store, "_land_run", lambda *a: (_ for _ in ()).throw(RuntimeError("boom")))
+    monkeypatch.setattr(store_write, "_land_run", lambda *a: (_ for _ in ()).throw(RuntimeError("boom")))
     with ResultFile(tmp_path / "new.h5") as f, pytest.raises(RuntimeError):
         f.write_run(fake_result())
     assert os.listdir(tmp_path) == []

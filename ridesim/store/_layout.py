@@ -1,0 +1,163 @@
+"""The result file's layout and what every stage shares: constants, opening, canonical bytes and
+the checksum of a run, the runs of a file and their summary rows."""
+
+from __future__ import annotations
+
+import hashlib as _hashlib
+import json as _json
+import os as _os
+from contextlib import contextmanager as _contextmanager
+from datetime import datetime as _datetime, timezone as _timezone
+
+import numpy as np
+
+from ..errors import InputError
+
+FORMAT = "ridesim-results"
+FORMAT_VERSION = 2
+#: What a run stores (``ridesim simulate --store``): "summary" the ride indices with every block
+#: value and the run's parameters; "outputs" (default) adds the time, the wheel inputs and the
+#: car-body outputs; "all" adds every DOF's history.
+STORE_LEVELS = ("summary", "outputs", "all")
+DEFAULT_STORE = "outputs"
+#: Compression of the time histories (``--compression``): "none" (default: float64 histories
+#: shrink only to 0.80 of their size with deflate and shuffle, at 50 MB/s, which made writing
+#: several times slower than computing; docs/hdf5-layout.md has the figures) or "gzip" (HDF5's
+#: deflate at level 1 after its shuffle filter, both part of every HDF5 library, so any reader
+#: opens the file). Small datasets (the time axis, ride-index tables) are always compressed so.
+COMPRESSIONS = ("none", "gzip")
+#: Samples per chunk along time; one chunk holds one channel (a point, a wheelset, a DOF).
+CHUNK_SAMPLES = 65536
+_SUMMARY_FIELDS = (("run", "S128"), ("speed_kmh", "f8"), ("load", "S16"), ("seed", "i8"),
+                   ("direction", "S16"), ("position", "S32"), ("x_m", "f8"), ("method", "S16"),
+                   ("ride_index", "f8"), ("max", "f8"), ("p95", "f8"), ("ride_index_fd", "f8"))
+#: Exceptions h5py raises on a damaged or foreign file (turned into one-line InputErrors).
+_READ_ERRORS = (OSError, KeyError, ValueError, TypeError, RuntimeError, UnicodeDecodeError,
+                AttributeError, IndexError)
+
+
+def _now() -> str:
+    return _datetime.now(_timezone.utc).isoformat(timespec="seconds")
+
+
+def _h5(path, mode="r"):
+    """h5py.File without HDF5 file locking (see the module notes); a reader never blocks a writer."""
+    import h5py
+
+    return h5py.File(path, mode, locking=False)
+
+
+def _canon(value) -> bytes:
+    """Bytes that identify an attribute or dataset value (type, shape and content)."""
+    a = np.asarray(value)
+    if a.dtype.kind in "OSU":
+        body = "\x1f".join(_text(v) for v in a.ravel()).encode("utf-8", "surrogatepass")
+        return f"text{a.shape}".encode() + body
+    return f"{a.dtype.str}{a.shape}".encode() + np.ascontiguousarray(a).tobytes()
+
+
+def _digest(group) -> str:
+    """SHA-256 of a run group: its attributes (but the checksum) and every dataset with its attributes."""
+    import h5py
+
+    names = []
+    group.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+    return _digest_of(dict(group.attrs), {n: (group[n][()], dict(group[n].attrs)) for n in names})
+
+
+def _digest_of(group_attrs: dict, datasets: dict) -> str:
+    """SHA-256 of a group's attributes and of ``datasets`` (name -> (value, attributes))."""
+    h = _hashlib.sha256()
+
+    def attrs(a):
+        for k in sorted(a):
+            if k != "checksum_sha256":
+                h.update(k.encode() + b"=" + _canon(a[k]) + b";")
+
+    attrs(group_attrs)
+    for n in sorted(datasets):
+        value, a = datasets[n]
+        h.update(b"dataset " + n.encode() + b":" + _canon(value))
+        attrs(a)
+    return h.hexdigest()
+
+
+def _version():
+    from .. import __version__
+
+    return __version__
+
+
+def _plain(obj):
+    """JSON-friendly copy (tuples to lists, numpy scalars and arrays to Python)."""
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
+
+
+def _text(v):
+    return v.decode("utf-8", "replace") if isinstance(v, bytes) else str(v)
+
+
+def _run_groups(h5):
+    """(name, group) of every run under /runs, however deep (files written before run names were
+    sanitised could nest a run under a "/" of its vehicle path)."""
+    import h5py
+
+    found = []
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Group) and "key" in obj.attrs:
+            found.append((name, obj))
+
+    if isinstance(h5.get("runs"), h5py.Group):
+        h5["runs"].visititems(visit)
+    return sorted(found, key=lambda item: item[0])
+
+
+def _rows_of(name, g) -> list[dict]:
+    fd = _json.loads(_text(g.attrs["ride_index_fd_json"]))
+    rows = []
+    for r in g["ride_index"][()]:
+        pos = _text(r["position"])
+        rows.append(dict(run=name, speed_kmh=float(g.attrs["speed_kmh"]), load=_text(g.attrs["load"]),
+                         seed=int(g.attrs["seed"]), direction=_text(r["direction"]), position=pos,
+                         x_m=float(r["x_m"]), method=_text(r["method"]), ride_index=float(r["mean"]),
+                         max=float(r["max"]), p95=float(r["p95"]),
+                         ride_index_fd=float(fd.get(pos, np.nan))))
+    return rows
+
+
+def _one_line(exc) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+@_contextmanager
+def _reading(path):
+    """Open a result file for reading; every h5py failure becomes one InputError naming the file."""
+    try:
+        h5 = _h5(path)
+    except _READ_ERRORS as exc:
+        raise InputError(f"{_os.fspath(path)}: cannot be opened as HDF5 ({_one_line(exc)})") from None
+    try:
+        with h5:
+            if _text(h5.attrs.get("format", "")) != FORMAT:
+                raise InputError(f"{_os.fspath(path)} is not a ridesim result file (no format "
+                                 f"attribute {FORMAT!r})")
+            yield h5
+    except InputError:
+        raise
+    except _READ_ERRORS as exc:
+        raise InputError(f"{_os.fspath(path)} is damaged ({_one_line(exc)}); move it away or use "
+                         "--overwrite") from None
+
+
+def _check_format(path):
+    with _reading(path):
+        pass
