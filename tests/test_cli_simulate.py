@@ -120,7 +120,7 @@ def test_interrupted_sweep_keeps_completed_runs_and_resumes(tmp_path, sig):
     # opens the file without HDF5 locking, so neither can make it fail with "unable to lock file"
     # (this test failed about one run in six before); its exit status shows the signal was acted on.
     out = tmp_path / "sweep.h5"
-    argv = ["simulate", "--speeds", "110:180:10", "--duration", "20", "--points", "centre",
+    argv = ["simulate", "--speeds", "110:180:10", "--duration", "60", "--points", "centre",
             "--direction", "vertical", "--out", str(out)]
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parent.parent))
     # Ctrl-C handling as in a terminal, even when the tests run where SIGINT is ignored (a
@@ -164,7 +164,7 @@ def test_interrupted_sweep_keeps_completed_runs_and_resumes(tmp_path, sig):
         assert "_partial" not in h5 or sig == signal.SIGKILL
         for name in completed:
             g = h5["runs"][name]
-            assert g["outputs/acc"].shape == (1, 20001) and g["ride_index"].shape == (1,)
+            assert g["outputs/acc"].shape == (1, 60001) and g["ride_index"].shape == (1,)
     assert main(["simulate", *argv[1:], "--resume"]) == 0
     assert len({r["run"] for r in read_summary(out)}) == 8
     assert sorted(os.listdir(tmp_path)) == ["sweep.h5"]   # no lock or staged file left behind

@@ -1,0 +1,23 @@
+"""Vehicle parameters: dataclasses for the car body, bogies, suspensions and equipment.
+
+A :class:`Vehicle` is built from a parameter dictionary (a TOML preset or a user file, see
+:mod:`ridesim.parameters`) by :func:`load_vehicle` or :func:`vehicle_from_dict`. Every value is
+checked on the way in: a missing key, a value of the wrong type, an impossible value (negative mass,
+equipment outside the body, zero stiffness where one is needed) or a value whose size suggests the
+wrong unit raises one :class:`~ridesim.errors.ParameterError` that lists every problem found, each
+naming the key.
+
+Conventions (shared by the whole package): SI units; x runs along the car body from its front end
+(x = 0) to its rear end (x = L); the front bogie and the front wheelset come first; z is vertical,
+positive upwards; a pitch angle is positive when the rear (larger x) rises.
+
+The package follows the two stages: :mod:`~ridesim.vehicle.model` (the dataclasses) and
+:mod:`~ridesim.vehicle.schema` (the tables' keys, units and checks).
+"""
+
+from .model import (MOUNTINGS, Bogies, CarBody, Equipment, Payload, Suspension,  # noqa: F401
+                    Vehicle)
+from .schema import _check_value, _read_table, load_vehicle, vehicle_from_dict  # noqa: F401 (the [lateral] tables use the checks)
+
+__all__ = ["MOUNTINGS", "Bogies", "CarBody", "Equipment", "Payload", "Suspension", "Vehicle",
+           "load_vehicle", "vehicle_from_dict"]
