@@ -213,3 +213,18 @@ def test_store_levels_timings_and_runs_of_the_old_realisation(tmp_path, capsys):
     assert "2 of the runs to compute are in" in err and "--realisation profile" in err
     runs = read_summary(old)
     assert len(runs) == 4 and len({r["run"] for r in runs}) == 4
+
+
+def test_bad_cluster_options_leave_the_file_as_it_was(tmp_path, capsys):
+    out = tmp_path / "r.h5"
+    assert main(["simulate", *QUICK, "--out", str(out)]) == 0
+    before = out.read_bytes()
+    capsys.readouterr()
+    for extra, message in ((["--workers", "0"], "--workers 0: give a whole number"),
+                           (["--scheduler", "no-port-here"], "--scheduler no-port-here: cannot connect"),
+                           (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "exclude each other")):
+        assert main(["simulate", *QUICK, "--speeds", "120,140", "--resume", "--out", str(out),
+                     *extra]) == 2
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err, err
+        assert out.read_bytes() == before and sorted(os.listdir(tmp_path)) == ["r.h5"]

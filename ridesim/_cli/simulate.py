@@ -188,8 +188,11 @@ def run(args) -> int:
     command = "ridesim " + " ".join(shlex.quote(a) for a in (args._argv or []))
     from ..cluster import executor
 
-    with ResultFile(args.out, overwrite=args.overwrite, resume=args.resume, store=store_level,
-                    compression=args.compression) as store:
+    # the cluster (or the connection to one) first: a scheduler that cannot be reached leaves the
+    # result file untouched
+    with executor(args.workers, args.scheduler) as ex, \
+            ResultFile(args.out, overwrite=args.overwrite, resume=args.resume, store=store_level,
+                       compression=args.compression) as store:
         for name, why in sorted(store.damaged.items()):
             print(f"resume: run {name} in {args.out} is damaged ({why}); it is computed again",
                   file=sys.stderr)
@@ -213,14 +216,13 @@ def run(args) -> int:
             write[0] += time.perf_counter() - t0
 
         start = time.perf_counter()
-        with executor(args.workers, args.scheduler) as ex:
-            try:
-                run_sweep(todo, on_result=on_result, progress=_Progress(), batch=batch, keep=False,
-                          executor=ex, times=times, histories=store_level != "summary")
-            except RuntimeError as exc:   # the executor lost a batch for good
-                written = len(store.keys()) - len(done_keys)
-                raise InputError(f"{exc}; {written} runs were written to {args.out}: "
-                                 "run the same command with --resume to compute the rest") from None
+        try:
+            run_sweep(todo, on_result=on_result, progress=_Progress(), batch=batch, keep=False,
+                      executor=ex, times=times, histories=store_level != "summary")
+        except RuntimeError as exc:   # the executor lost a batch for good
+            written = len(store.keys()) - len(done_keys)
+            raise InputError(f"{exc}; {written} runs were written to {args.out}: "
+                             "run the same command with --resume to compute the rest") from None
         if args.timings:
             _print_timings(times, write[0], time.perf_counter() - start, args.out)
 
