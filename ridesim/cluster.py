@@ -26,9 +26,6 @@ WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_TH
 #: inputs took 1.6 times as long in a worker as in this process (10.5 against 6.8 ms a run,
 #: measured). Workers started elsewhere (--scheduler) can be given it in their environment.
 MALLOC_TRIM_THRESHOLD = 1 << 30
-#: Dask settings of the workers of a local cluster: no statistical profiler (its thread takes the
-#: GIL every 10 ms and stalls the batch's NumPy and SciPy work behind it).
-WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 
 
 def local_cluster(workers: int):
@@ -40,7 +37,7 @@ def local_cluster(workers: int):
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError(f"--workers {workers!r}: give a whole number of worker processes >= 1")
     with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
-                          MALLOC_TRIM_THRESHOLD, **WORKER_CONFIG}):
+                          MALLOC_TRIM_THRESHOLD}):
         return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                         host="127.0.0.1", dashboard_address=None,
                                         env=dict(WORKER_ENV))
