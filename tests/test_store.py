@@ -347,14 +347,26 @@ def test_files_without_levels_resume_as_outputs(two_runs):
     assert len(read_summary(two_runs)) == 3 and read_run(two_runs, fake_result(110.0).spec.name())
 
 
-def test_the_summary_table_lists_every_run_once_in_name_order(tmp_path):
+def test_the_summary_table_lists_every_run_once(tmp_path):
+    """Each writer rebuilds /summary from the runs (in name order) at its first write and appends
+    to it after; a run written anew rebuilds it again."""
     path = tmp_path / "r.h5"
+    name = lambda v: fake_result(v).spec.name()     # noqa: E731
+
+    def table():
+        with h5py.File(path, "r", locking=False) as h5:
+            assert h5["summary"].fletcher32
+            return [r.decode() for r in h5["summary"]["run"]]
+
     with ResultFile(path) as f:
         for v in (150.0, 110.0, 130.0):
             f.write_run(fake_result(v))
+    assert table() == [name(150.0), name(110.0), name(130.0)]          # appended as they came
     with ResultFile(path, resume=True) as f:
         f.write_run(fake_result(120.0))
+        assert table() == sorted(name(v) for v in (110.0, 120.0, 130.0, 150.0))
+        f.write_run(fake_result(160.0))
+        assert table()[-1] == name(160.0) and len(table()) == 5
         f.write_run(fake_result(110.0))                # a run written again replaces its rows
-    with h5py.File(path, "r") as h5:
-        runs = [r.decode() for r in h5["summary"]["run"]]
-    assert runs == sorted(fake_result(v).spec.name() for v in (110.0, 120.0, 130.0, 150.0))
+    assert table() == sorted(name(v) for v in (110.0, 120.0, 130.0, 150.0, 160.0))
+    assert sorted(r["run"] for r in read_summary(path)) == table()

@@ -73,6 +73,7 @@ class ResultFile:
         self.damaged: dict = {}   #: run name -> why it is damaged (found on resume; recomputed)
         self._keys: set = set()
         self._rows: dict = {}     #: run name -> its summary rows (the /summary table)
+        self._summary_synced = False  #: /summary rebuilt by this writer (then only appended to)
         if store is not None and store not in STORE_LEVELS:
             raise InputError(f"--store {store}: choose one of {', '.join(STORE_LEVELS)}")
         if compression not in COMPRESSIONS:
@@ -161,8 +162,13 @@ class ResultFile:
             with _h5(target, "a") as h5:
                 _stage_run(h5, result, command_line, store, self.compression)
                 _land_run(h5, name)
+                replaced = name in self._rows
                 self._rows[name] = _rows_of(name, h5[f"runs/{name}"])
-                _write_summary(h5, [r for n in sorted(self._rows) for r in self._rows[n]])
+                if replaced or not self._summary_synced:   # the table rebuilt from the runs
+                    _write_summary(h5, [r for n in sorted(self._rows) for r in self._rows[n]])
+                    self._summary_synced = True
+                else:                                      # a new run: its rows appended
+                    _append_summary(h5, self._rows[name])
                 h5.attrs["format_version"] = FORMAT_VERSION  # a resumed version-1 file now holds v2 runs
                 if self.store is not None or store == "all":
                     h5.attrs["store"] = store
@@ -263,13 +269,27 @@ def _land_run(h5, name):
     del h5["_partial"]
 
 
+def _summary_table(rows) -> np.ndarray:
+    return np.array([tuple(r[k] for k, _ in _SUMMARY_FIELDS) for r in rows], dtype=list(_SUMMARY_FIELDS))
+
+
 def _write_summary(h5, rows):
+    """/summary rebuilt from ``rows`` (extendable, so that later runs are appended to it)."""
     if "summary" in h5:
         del h5["summary"]
-    data = np.array([tuple(r[k] for k, _ in _SUMMARY_FIELDS) for r in rows], dtype=list(_SUMMARY_FIELDS))
-    d = _dataset(h5, "summary", data)
+    data = _summary_table(rows)
+    d = h5.create_dataset("summary", data=data, maxshape=(None,), chunks=(max(64, data.size),),
+                          fletcher32=True, compression="gzip", compression_opts=1, shuffle=True)
     d.attrs["description"] = ("Sperling ride index of every run: ride_index = mean over blocks, max, "
                               "p95 = 95th percentile; ride_index_fd = frequency-domain value")
+
+
+def _append_summary(h5, rows):
+    """The rows of one new run added at the end of /summary (no rewrite of the others)."""
+    d = h5["summary"]
+    data = _summary_table(rows)
+    d.resize((d.shape[0] + data.size,))
+    d[-data.size:] = data
 
 
 def _check_level(path, store):
