@@ -9,9 +9,10 @@ The stages of a sweep, each a function of its own so that its cost shows in the 
 2. :func:`run_batch` does everything for one batch and is the only function a worker runs:
    :func:`prepare` each run (system, evaluation points, track inputs: a :class:`PreparedRun`),
    :func:`stack` their inputs, :func:`step` them together through
-   :func:`ridesim.integrate.newmark_batch` (the "kernel" stage), and
-   :func:`evaluate` each (ride index per point and method, the frequency-domain check from the
-   cached response of :mod:`ridesim.frequency`, the :class:`~ridesim.simulation.RunResult`).
+   :func:`ridesim.integrate.newmark_batch` (the "kernel" stage), then for each run
+   :func:`ride_indices` (every point and method), :func:`fd_ride_index` (the frequency-domain
+   check from the cached response of :mod:`ridesim.frequency`) and its
+   :class:`~ridesim.simulation.RunResult`.
 3. :func:`run_sweep` runs the batches one after the other, or submits them to any
    :class:`concurrent.futures.Executor` (a Dask ``Client.get_executor()``, a standard-library
    pool) and hands each result to ``on_result`` in the order the batches complete, in the one
@@ -297,10 +298,8 @@ def run_sweep(specs, on_result=None, progress=None, batch: int = 8, keep: bool =
     if executor is None:
         systems: dict = {}
         for b in batches:
-            on_chunk = None
-            if progress:
-                def on_chunk(fraction, base=done, size=len(b.indices)):
-                    progress(base + fraction * size, total)
+            on_chunk = (None if progress is None else
+                        lambda fraction, base=done, size=len(b.indices): progress(base + fraction * size, total))
             deliver(run_batch(b, on_chunk, systems, histories))
         return results
     _run_on(executor, batches, deliver, retries, histories)
