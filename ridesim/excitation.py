@@ -228,14 +228,16 @@ def spectrum_wheel_inputs(spectrum, speed, axle_positions, dt=1e-3, duration=60.
     band : tuple, optional
         Wavelength band (lambda_min, lambda_max) [m]; default the spectrum's. ``V dt`` must not
         exceed lambda_min / 2.
-    seed : int
-        Seed of ``numpy.random.default_rng`` (same seed, same inputs, on every machine).
+    seed : int, optional
+        Seed of ``numpy.random.default_rng`` (same seed, same inputs, on every machine); if
+        omitted a fresh seed is drawn and recorded in ``info``.
 
     Returns
     -------
     inputs : WheelInputs
     info : dict
-        ``method`` ("wheel-fft"), ``period_m``, ``lines`` (harmonics), ``dx_m`` (V dt), ``band_m``.
+        ``method`` ("wheel-fft"), ``period_m``, ``lines`` (harmonics), ``dx_m`` (V dt), ``band_m``,
+        ``seed``.
     """
     from scipy import fft as _fft
 
@@ -250,6 +252,8 @@ def spectrum_wheel_inputs(spectrum, speed, axle_positions, dt=1e-3, duration=60.
                                      dtype=float))
     if axles.ndim != 1 or axles.size == 0 or not np.all(np.isfinite(axles)):
         raise InputError(f"axle positions must be a 1-D array of finite values [m]; got {axles!r}")
+    if seed is None:   # a fresh seed, recorded in the info (as ridesim.track.realise does)
+        seed = int(np.random.SeedSequence().generate_state(1, dtype=np.uint32)[0])
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError(f"seed must be a non-negative integer; got {seed!r}")
     check_synthesis_step(V, dt, lo)
@@ -269,5 +273,5 @@ def spectrum_wheel_inputs(spectrum, speed, axle_positions, dt=1e-3, duration=60.
     inputs = WheelInputs(t=np.arange(nt) * dt, eta=both[:axles.size], eta_dot=both[axles.size:],
                          speed=V, axle_positions=axles, s0=spread, dt=dt, source=str(spectrum.name))
     info = dict(method="wheel-fft", period_m=float(m * dx), lines=int(k.size), dx_m=float(dx),
-                band_m=[lo, hi])
+                band_m=[lo, hi], seed=int(seed))
     return inputs, info
