@@ -28,14 +28,25 @@ WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_TH
 MALLOC_TRIM_THRESHOLD = 1 << 30
 
 
+def check_options(workers: int | None = None, scheduler: str | None = None):
+    """Refuse a bad worker count, both options at once, or either without dask.distributed."""
+    if workers is not None and scheduler is not None:
+        raise InputError("--workers and --scheduler exclude each other: --workers starts a cluster "
+                         "on this machine, --scheduler uses a running one")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise InputError(f"--workers {workers!r}: give a whole number of worker processes >= 1")
+    if workers is not None or scheduler is not None:
+        _distributed()
+
+
 def local_cluster(workers: int):
     """A ``distributed.LocalCluster`` of ``workers`` processes for ridesim's batches: one thread
     each, loopback only, no dashboard, :data:`WORKER_ENV` and :data:`MALLOC_TRIM_THRESHOLD`."""
+    check_options(workers)
     distributed = _distributed()
     import dask
 
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InputError(f"--workers {workers!r}: give a whole number of worker processes >= 1")
     with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
                           MALLOC_TRIM_THRESHOLD}):
         return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
@@ -65,9 +76,7 @@ def executor(workers: int | None = None, scheduler: str | None = None):
         Address of a running Dask scheduler (``tcp://host:8786``, a scheduler file's address, a
         dask-jobqueue cluster's ``scheduler_address``); its workers must have ridesim installed.
     """
-    if workers is not None and scheduler is not None:
-        raise InputError("--workers and --scheduler exclude each other: --workers starts a cluster "
-                         "on this machine, --scheduler uses a running one")
+    check_options(workers, scheduler)
     if workers is None and scheduler is None:
         yield None
         return

@@ -116,15 +116,9 @@ def run(args) -> int:
     if args.all_dofs and args.store not in (None, "all"):
         raise InputError(f"--all-dofs stores every DOF, --store {args.store} does not: give one of them")
     store_level = "all" if args.all_dofs else (args.store or "outputs")
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers {args.workers}: give a whole number of worker processes >= 1")
-    if args.workers is not None and args.scheduler is not None:
-        raise InputError("--workers and --scheduler exclude each other: --workers starts a cluster "
-                         "on this machine, --scheduler uses a running one")
-    if args.workers is not None or args.scheduler is not None:
-        from ..cluster import _distributed
+    from ..cluster import check_options
 
-        _distributed()   # named before anything is computed or written if it is missing
+    check_options(args.workers, args.scheduler)   # before anything is computed or written
     _checks.output_path(args.plot, "--plot")
     _checks.output_path(args.out, "--out")
     speeds = _checks.speeds(args.speeds)

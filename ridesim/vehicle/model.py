@@ -1,16 +1,5 @@
-"""The vehicle's dataclasses: car body, bogies, suspensions, payload and equipment.
-
-A :class:`Vehicle` is built from a parameter dictionary (a TOML preset or a user file, see
-:mod:`ridesim.parameters`) by :func:`load_vehicle` or :func:`vehicle_from_dict`. Every value is
-checked on the way in: a missing key, a value of the wrong type, an impossible value (negative mass,
-equipment outside the body, zero stiffness where one is needed) or a value whose size suggests the
-wrong unit raises one :class:`~ridesim.errors.ParameterError` that lists every problem found, each
-naming the key.
-
-Conventions (shared by the whole package): SI units; x runs along the car body from its front end
-(x = 0) to its rear end (x = L); the front bogie and the front wheelset come first; z is vertical,
-positive upwards; a pitch angle is positive when the rear (larger x) rises.
-"""
+"""The vehicle's dataclasses: car body, bogies, suspensions, payload and equipment (units and
+axes: the conventions of :mod:`ridesim.vehicle`)."""
 
 from __future__ import annotations
 
