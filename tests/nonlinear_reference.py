@@ -33,8 +33,10 @@ Q0 = 54.6e3
 W = 2.0 * Q0
 
 
-def wheel_rail_twin(table, yrel, psi, yd, psid, theta, V, mu, load):
-    """(lateral force, yaw moment, Y_L, Y_R, Q_L, Q_R) on a wheelset with no primary roll moment."""
+def wheel_rail_twin(table, yrel, psi, yd, psid, theta, V, mu, load, spind=0.0, roll_rate=False):
+    """(lateral force, yaw moment, Y_L, Y_R, Q_L, Q_R, spin moment) on a wheelset with no primary
+    roll moment, turning at V / r0 + ``spind``; ``roll_rate``: the roll's rate (its slope in the
+    table times y') in the lateral creepage."""
     y = table.y
 
     def at(name):
@@ -42,9 +44,14 @@ def wheel_rail_twin(table, yrel, psi, yd, psid, theta, V, mu, load):
 
     r0 = table.rolling_radius
     b = {s: at(f"b_{s}") for s in ("left", "right")}
-    Q = {"left": load * b["right"] / (b["left"] + b["right"]),
-         "right": load * b["left"] / (b["left"] + b["right"])}
-    fy_total, mz, Y = 0.0, 0.0, {}
+    # vertical balance and the moments about the track centre of the loads (at +b_L, -b_R) and of
+    # the wheelset's weight at its centre, yrel from the track centre
+    q_l, q_r = np.linalg.solve([[1.0, 1.0], [b["left"], -b["right"]]], [load, load * yrel])
+    Q = {"left": float(q_l), "right": float(q_r)}
+    k = int(np.searchsorted(y, yrel)) - 1
+    slope = (table.column("roll")[k + 1] - table.column("roll")[k]) / (y[k + 1] - y[k])
+    phid = slope * yd if roll_rate else 0.0
+    fy_total, mz, ty, Y = 0.0, 0.0, 0.0, {}
     for side, s in (("left", 1.0), ("right", -1.0)):
         r, g = at(f"r_{side}"), at(f"gamma_{side}")
         N = Q[side] / math.cos(g)
@@ -52,8 +59,10 @@ def wheel_rail_twin(table, yrel, psi, yd, psid, theta, V, mu, load):
         f11, f22 = at(f"f11_{side}") * scale, at(f"f22_{side}") * scale
         f23 = at(f"f23_{side}") * scale ** 1.5
         # creepages in the contact plane
-        xi_x = (r0 - r) / r0 - s * b[side] * psid / V
-        xi_y = (yd / V - psi) / math.cos(g)
+        # the contact point's velocities relative to the rail over V: forward V - s b psi' -
+        # (V / r0 + beta') r; sideways y' + r phi' (the roll turns it about the axle's centre)
+        xi_x = (V - s * b[side] * psid - (V / r0 + spind) * r) / V
+        xi_y = ((yd + r * phid) / V - psi) / math.cos(g)
         spin = (psid * math.cos(g) - s * V * math.sin(g) / r0) / V
         lin = np.array([-f11 * xi_x, -f22 * xi_y - f23 * spin])      # (longitudinal, lateral)
         mag = float(np.hypot(*lin))
@@ -68,7 +77,9 @@ def wheel_rail_twin(table, yrel, psi, yd, psid, theta, V, mu, load):
         Y[side] = float(force[0])
         fy_total += force[0]
         mz += -(s * b[side]) * fx                               # M_z = x F_y - y F_x at y = s b
-    return fy_total - theta * load, mz, Y["left"], Y["right"], Q["left"], Q["right"]
+        # about the axle (y axis): the contact point at z = -r, M_y = z F_x - x F_z = -r F_x
+        ty += -r * fx
+    return fy_total - theta * load, mz, Y["left"], Y["right"], Q["left"], Q["right"], ty
 
 
 @njit(cache=False)
@@ -78,11 +89,11 @@ def _rhs(t, z, Minv, C, K, wsi, tab, y0, dy, V, r0, mu, load, n_exp):
     for i in range(n):
         for k in range(n):
             f[i] -= C[i, k] * z[n + k] + K[i, k] * z[k]
-    out = np.empty(7)
+    out = np.empty(8)
     for j in range(wsi.shape[0]):
         iy, ip = wsi[j, 0], wsi[j, 1]
-        if not wheelset_forces(tab, y0, dy, z[iy], z[ip], z[n + iy], z[n + ip], 0.0, 0.0, V, r0, mu,
-                               load, n_exp, out):
+        if not wheelset_forces(tab, y0, dy, z[iy], z[ip], z[n + iy], z[n + ip], 0.0, 0.0, 0.0, V, r0,
+                               mu, load, n_exp, 0.0, out):
             f[:] = np.nan
             break
         f[iy] += out[0]
@@ -124,21 +135,26 @@ def cycle_power_balance(coach, q, a, dt, periods: int):
     """(net work, absolute work) [J] of the wheel-rail forces and dampers over the last
     ``periods`` whole periods of a single-wheelset run, between upward zero crossings of the
     lateral shift located by linear interpolation (so the window is a whole number of periods to
-    O(dt^2)). ``q``, ``a`` (2, nt): displacements and accelerations; the velocities follow from the
-    accelerations by the trapezoidal rule, the average-acceleration scheme's own relation."""
+    O(dt^2)). ``q``, ``a`` (2, nt), or (3, nt) with the wheelset's spin beta as the third row:
+    displacements and accelerations; the velocities follow from the accelerations by the
+    trapezoidal rule, the average-acceleration scheme's own relation. With spin the power of the
+    wheel-rail forces includes their moment about the axle times beta'."""
     v = np.concatenate([np.zeros((q.shape[0], 1)),
                         np.cumsum(0.5 * dt * (a[:, 1:] + a[:, :-1]), axis=1)], axis=1)
     y = q[0]
     up = np.flatnonzero((y[:-1] < 0.0) & (y[1:] >= 0.0))
     i0, i1 = up[-1 - periods], up[-1]
     t = coach.table
-    out = np.empty(7)
+    out = np.empty(8)
     P = np.empty(i1 - i0 + 2)
+    spin = q.shape[0] == 3
     for j, i in enumerate(range(i0, i1 + 2)):
-        wheelset_forces(t.data, float(t.y[0]), t.step, q[0, i], q[1, i], v[0, i], v[1, i], 0.0, 0.0,
-                        coach.speed, t.rolling_radius, coach.friction, coach.wheelset_load,
-                        coach.load_exponent, out)
-        P[j] = out[0] * v[0, i] + out[1] * v[1, i] - v[:, i] @ coach.system.C @ v[:, i]
+        spind = v[2, i] if spin else 0.0
+        wheelset_forces(t.data, float(t.y[0]), t.step, q[0, i], q[1, i], v[0, i], v[1, i], spind, 0.0,
+                        0.0, coach.speed, t.rolling_radius, coach.friction, coach.wheelset_load,
+                        coach.load_exponent, 0.0, out)
+        P[j] = (out[0] * v[0, i] + out[1] * v[1, i] + out[7] * spind
+                - v[:2, i] @ coach.system.C @ v[:2, i])
     # fractions of the first and last sample intervals inside the window
     f0 = y[i0 + 1] / (y[i0 + 1] - y[i0])
     f1 = -y[i1] / (y[i1 + 1] - y[i1])

@@ -101,32 +101,36 @@ def test_newmark_is_second_order_against_radau_on_a_cone_with_saturation(cone, c
 
 
 # (model, speed [m/s], error at dt = 0.125 ms measured, its linear critical speed)
-S1002_CASES = [
-    ("wheelset", 30.0, 2.4e-5),    # linear V_c 39.6 m/s
-    ("wheelset", 50.0, 1.4e-4),
-    ("bogie", 40.0, 3.5e-5),       # linear V_c 48.9 m/s
-    ("bogie", 60.0, 6.9e-5),
+S1002_CASES = [   # (model, speed [m/s], error at dt = 0.125 ms, order over three halvings: measured)
+    ("wheelset", 30.0, 5.1e-5, 2.14),    # linear V_c 39.6 m/s
+    ("wheelset", 50.0, 2.0e-4, 2.00),
+    ("bogie", 40.0, 4.2e-5, 2.15),       # linear V_c 48.9 m/s
+    ("bogie", 60.0, 1.5e-4, 1.34),
 ]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("model,speed,measured", S1002_CASES)
+@pytest.mark.parametrize("model,speed,measured,order_measured", S1002_CASES)
 def test_newmark_converges_to_radau_on_s1002_below_and_above_the_critical_speed(s1002, model, speed,
-                                                                               measured):
+                                                                               measured,
+                                                                               order_measured):
     """Wheelset (springs 1e6 N/m, 1e6 N m/rad) and bogie on S1002/60E1 with friction 0.3, from a
     3 mm shift, 1 s: below and above the linear critical speed of their twin (39.6 and 48.9 m/s;
     above it the hunting grows, for the wheelset at 50 m/s into a 6.19 mm limit cycle against the
     flange, which starts at 6.3 mm). The table is piecewise linear (0.1 mm step) with
-    the contact point's jumps of the profile pair, so single halvings of dt scatter (ratios 1.3 to
-    11 measured) but three halvings divide the error by 52 to 66 (order 1.9 to 2.0, 64 for exactly
-    second order). Radau rtol 1e-10 is within 1e-8 of itself at rtol 1e-8 (measured 2e-8 to
-    1.1e-6 for rtol 1e-8 against 1e-10), so the differences are Newmark's. Allowed: twice the error
-    measured at dt = 0.125 ms, and an order of at least 1.6 over the three halvings."""
+    the contact point's jumps of the profile pair, so single halvings of dt scatter (ratios 1.1 to
+    7 measured) and three halvings divide the error by 16 to 87 (order 1.34 to 2.15, 64 for exactly
+    second order; the bogie at 60 m/s, whose kinks slow it, reaches 3.8e-5 at 0.0625 ms). Radau rtol
+    1e-10 is within 1e-8 of itself at rtol 1e-8 (measured 2e-8 to 1.1e-6 for rtol 1e-8 against
+    1e-10; 6.4e-10 against 1e-11 for the bogie at 60 m/s), so the differences are Newmark's.
+    Allowed: twice the error measured at dt = 0.125 ms, and the order measured less 0.25. (Figures
+    of the wheel loads with the weight's moment W y, ridesim 0.4; without it the errors were
+    2.4e-5 to 1.4e-4.)"""
     coach = _wheelset(s1002, speed) if model == "wheelset" else _bogie(s1002, speed)
     errs = _radau_errors(coach, 3e-3, 1.0, (1e-3, 1.25e-4))
     order = math.log2(errs[0] / errs[1]) / 3.0
     assert errs[1] < 2.0 * measured, errs
-    assert order > 1.6, (errs, order)
+    assert order > order_measured - 0.25, (errs, order)
 
 
 def test_limit_cycle_amplitude_converges_with_dt_at_second_order(cone, cone_vc):
@@ -148,8 +152,9 @@ def test_supercritical_hunting_on_a_cone_with_saturation(cone, cone_vc):
     A' = s A - c A|A| with s ~ V - V_c, whence A ~ (V - V_c) (not the sqrt(V - V_c) of a smooth cubic
     nonlinearity): the measured exponent between 1.01 and 1.02 V_c is 0.84 (A = 1.3557, 2.4328 mm).
     And every force is homogeneous of degree one in (q, mu) on the cone (linear creep and springs,
-    saturation a function of F / mu N, loads constant), so A is proportional to mu: measured
-    A(0.15) / A(0.3) = 0.5 - 4.3e-9 (2.31437826 / 4.62875656 mm)."""
+    saturation a function of F / mu N) but for the wheel loads, which the weight's moment W y
+    shifts by y / (2 b0) of W, so A is proportional to mu up to that: measured
+    A(0.15) / A(0.3) = 0.5 + 1.16e-5 (with constant loads, before ridesim 0.4: 0.5 - 4.3e-9)."""
     def amp(f, y0, friction=0.3, T=40.0):
         coach = _wheelset(cone, f * cone_vc, CONE_KY, CONE_KP, friction)
         return peak_amplitude(_free(coach, y0, T, 5e-4)[1].disp[0, 0])
@@ -159,7 +164,7 @@ def test_supercritical_hunting_on_a_cone_with_saturation(cone, cone_vc):
     assert a1 == pytest.approx(a1_big, rel=1e-3)           # measured 6e-5 apart after 40 s
     p = math.log(a2 / a1) / math.log(2.0)
     assert 0.7 < p < 1.05, (a1, a2, p)
-    assert amp(1.05, 3e-3, 0.15, 10.0) / amp(1.05, 3e-3, 0.3, 10.0) == pytest.approx(0.5, abs=2e-8)
+    assert amp(1.05, 3e-3, 0.15, 10.0) / amp(1.05, 3e-3, 0.3, 10.0) == pytest.approx(0.5, abs=3e-5)
 
 
 def test_subcritical_hunting_on_s1002_with_flange(s1002):

@@ -36,15 +36,18 @@ def test_a_linear_runs_key_and_name_do_not_change_with_the_nonlinear_fields():
 
 def test_on_the_unsaturated_cone_the_pipeline_gives_the_linear_runs_histories():
     """manchester-benchmark has no nonlinear yaw dampers; its bump stops' 30 mm play is not
-    reached. With the friction made infinite (no saturation) the nonlinear run's rated
-    accelerations equal the linear run's within 1e-8 of their largest value (measured 4e-10)."""
+    reached. With the friction made infinite (no saturation) and the wheelsets held at V / r0 (the
+    linear model's assumption; their spin is of second order on the cone:
+    tests/test_nonlinear_verify.py::test_wheelset_spin_is_second_order_on_the_cone) the nonlinear
+    run's rated accelerations equal the linear run's within 1e-8 of their largest value (measured
+    4e-10)."""
     lin = RunSpec(vehicle="manchester-benchmark", **SHORT)
     nl = dataclasses.replace(lin, contact_model="nonlinear")
     cache = {}
     model = MODELS["nonlinear lateral"]
     vehicle, coach = model.system(nl, cache)
     k = next(k for k in cache if k[0] == "nonlinear")
-    cache[k] = (vehicle, dataclasses.replace(coach, friction=math.inf))
+    cache[k] = (vehicle, dataclasses.replace(coach, friction=math.inf, spin_inertia=0.0))
     b_nl = plan([nl], batch=1)[0]
     b_lin = plan([lin], batch=1)[0]
     r_nl = run_batch(b_nl, systems=cache).results[0]

@@ -66,7 +66,7 @@ def _linear_limit_error(vehicle, nt=3000, dt=1e-3):
     """Largest difference of all displacements and accelerations, nonlinear on the equivalent cone
     with unsaturated creep against the linear coach, relative to the largest value."""
     contact, table = nonlinear_contact(vehicle)
-    coach = build_coach(vehicle, V160, friction=math.inf, contact=contact, table=table)
+    coach = build_coach(vehicle, V160, friction=math.inf, contact=contact, table=table, spin=False)
     linear = assemble_lateral(vehicle, V160, contact)
     eta, eta_dot = _sine_inputs(linear, V160, nt, dt)
     G = np.eye(linear.n_dof)
@@ -92,6 +92,28 @@ def test_linear_limit_equivalent_cone_gives_the_linear_coach(preset, tmp_path):
     vehicle = (_vehicle(tmp_path, LINEAR_DAMPERS) if preset.startswith("lhb")
                else load_vehicle(preset))
     assert _linear_limit_error(vehicle) < 1e-8
+
+
+def test_wheelset_spin_is_second_order_on_the_cone(tmp_path):
+    """The spin decouples at the centred position (the two wheels' longitudinal creep moments
+    about the axle cancel to first order in y, psi' and beta'), so on the equivalent cone without
+    saturation the coach with spin differs from the one without (the linear model) by a term of
+    second order: relative to the motion it falls by 4 when the track inputs are halved (measured
+    4.00 per halving, 8.9e-6 at 4 mm and 1.4e-7 at 0.5 mm of alignment, lhb-tare at 160 km/h), and
+    the spin rate it takes up falls by 4 too."""
+    vehicle = _vehicle(tmp_path, LINEAR_DAMPERS)
+    contact, table = nonlinear_contact(vehicle)
+    spun, held = (build_coach(vehicle, V160, math.inf, contact, table, spin=s) for s in (True, False))
+    G = np.eye(spun.n_dof)
+    errors, rates = [], []
+    for amp in (4e-3, 2e-3, 1e-3):
+        eta, eta_dot = _sine_inputs(spun.linear, V160, 3000, 1e-3, alignment=amp, cross_level=amp / 2)
+        a, b = step_coach(spun, eta, eta_dot, 1e-3, G), step_coach(held, eta, eta_dot, 1e-3, G)
+        errors.append(float(np.abs(a.disp - b.disp).max() / np.abs(b.disp).max()))
+        rates.append(float(np.abs(a.final[0].qd[spun.n_dof:]).max()))
+    assert errors[0] > 1e-6 and errors[2] > 1e-8   # spin is there, and not lost in rounding
+    assert np.allclose(np.array(errors[:-1]) / errors[1:], 4.0, rtol=0.02)
+    assert np.allclose(np.array(rates[:-1]) / rates[1:], 4.0, rtol=0.02)
 
 
 def test_maxwell_yaw_damper_tends_to_the_linear_damper_up_to_the_stiffest_series_spring(tmp_path):
@@ -123,29 +145,38 @@ STATES = [  # (y relative to the track [m], psi, y', psi', theta): tread, flange
 
 @pytest.mark.parametrize("state", STATES)
 @pytest.mark.parametrize("mu", [0.3, math.inf])
-def test_wheel_rail_forces_against_a_per_wheel_twin(s1002, state, mu):
+@pytest.mark.parametrize("spind, roll_rate", [(0.0, False), (0.35, False), (-0.2, True)])
+def test_wheel_rail_forces_against_a_per_wheel_twin(s1002, state, mu, spind, roll_rate):
     """kernel.wheelset_forces against tests/nonlinear_reference.wheel_rail_twin (the same relations
-    written per wheel with contact-plane vectors, np.interp on the table) on S1002/60E1, where spin
-    (f23) and the contact angle (up to 70 degrees) matter. Measured: 2.4e-13 of W at worst (the
-    flange states, where the table is steep); 1e-11 allowed. Breaking the kernel (measured): without
-    spin 0.9, without the cos(gamma) of the lateral creepage 0.34, with Q for N in the normal
-    force's lateral component 0.5, without the cant term 2e-2."""
+    written per wheel with contact-plane vectors, np.interp on the table, the wheel loads from a 2 x 2
+    solve of the vertical and roll balance) on S1002/60E1, where spin (f23) and the contact angle
+    (up to 70 degrees) matter, with the wheelset's spin rate beta' and the roll rate. Measured: 2.4e-13
+    of W at worst (the flange states, where the table is steep); 1e-11 allowed. Breaking the kernel
+    (measured): without spin 0.9, without the cos(gamma) of the lateral creepage 0.34, with Q for N
+    in the normal force's lateral component 0.5, without the cant term 2e-2; without the weight's
+    moment W y in the wheel loads 3.6e-3 (the 6.9 mm state's Q_L), with r0 for r in the spin rate's
+    creepage 1.5e-3, with the spin moment's sign flipped 1.0."""
     y, psi, yd, psid, theta = state
+    if roll_rate:
+        y += s1002.step / 3   # off the table's nodes, where the roll's slope jumps
     V = 40.0
-    out = np.empty(7)
-    assert kernel.wheelset_forces(s1002.data, float(s1002.y[0]), s1002.step, y, psi, yd, psid, theta,
-                                  0.0, V, s1002.rolling_radius, mu, W, s1002.load_exponent, out)
-    ref = wheel_rail_twin(s1002, y, psi, yd, psid, theta, V, mu, W)
-    scale = np.array([W, W * 0.75, W, W, W, W])
-    assert np.all(np.abs(out[:6] - ref) <= 1e-11 * scale), (out[:6], ref)
+    out = np.empty(8)
+    assert kernel.wheelset_forces(s1002.data, float(s1002.y[0]), s1002.step, y, psi, yd, psid, spind,
+                                  theta, 0.0, V, s1002.rolling_radius, mu, W, s1002.load_exponent,
+                                  1.0 if roll_rate else 0.0, out)
+    ref = wheel_rail_twin(s1002, y, psi, yd, psid, theta, V, mu, W, spind=spind, roll_rate=roll_rate)
+    got = np.concatenate([out[:6], out[7:8]])
+    scale = np.array([W, W * 0.75, W, W, W, W, W * 0.46])
+    assert np.all(np.abs(got - ref) <= 1e-11 * scale), (got, ref)
 
 
 def test_steady_cant_lateral_forces_balance_the_down_slope_weight(s1002):
     """A wheelset held in yaw only (no lateral spring) on a steady cross-level theta: in the
     steady state nothing but the rails holds it laterally, so Y_L + Y_R = W theta (the rails push
     it uphill) and the track-shift force sum Y = -W theta: the statics of a body on an incline.
-    The wheel loads are the kernel's static split W b_R / (b_L + b_R) at the steady shift (read
-    from the table by np.interp). Measured: Y_L + Y_R within 7e-11 of W theta after 6 s at
+    The wheel loads are the static split of the weight W at the wheelset's centre, y from the track
+    centre, W (b_R + y) / (b_L + b_R) and W (b_L - y) / (b_L + b_R) at the steady shift (read from
+    the table by np.interp). Measured: Y_L + Y_R within 7e-11 of W theta after 6 s at
     20 m/s, 1e-14 after 10 s (the transient decays at about 5 per second)."""
     theta, dt, nt, V = 0.02, 1e-3, 8001, 20.0
     coach = wheelset_coach(s1002, M_W, J_W, V, 0.0, 1e7, W, friction=0.3)
@@ -157,7 +188,8 @@ def test_steady_cant_lateral_forces_balance_the_down_slope_weight(s1002):
     assert (Y[0, -1] + Y[1, -1]) == pytest.approx(W * theta, rel=1e-9)
     y = res.extra["wheelset_shift"]["data"][0, 0, -1]
     b_l, b_r = (float(np.interp(y, s1002.y, s1002.column(c))) for c in ("b_left", "b_right"))
-    assert Q[:, -1] == pytest.approx([W * b_r / (b_l + b_r), W * b_l / (b_l + b_r)], rel=1e-9)
+    assert Q[:, -1] == pytest.approx([W * (b_r + y) / (b_l + b_r), W * (b_l - y) / (b_l + b_r)],
+                                     rel=1e-9)
     start = nt - 1000
     out = assess({k: dict(data=v["data"][0]) for k, v in res.extra.items()}, V, dt, start, Q0,
                  s1002.flange_angle(), 0.3, 0.0)

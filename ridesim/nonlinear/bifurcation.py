@@ -1,45 +1,53 @@
-"""The bifurcation diagram of the nonlinear lateral coach and its nonlinear critical speed.
+"""The bifurcation diagram of the nonlinear lateral coach and its nonlinear critical speed, by
+continuation.
 
-**Method.** The kernel (:func:`ridesim.nonlinear.step.step_coach`) takes one speed per run, and the
-creep terms of a run depend on its speed, so the diagram is built from runs at constant speed
-(a speed ramp within one run would need speed-dependent creep terms in the kernel, and its
-amplitude lags the ramp, so the fold would be smeared over the ramp's rate). Each run starts
-from the static equilibrium on straight track and meets one lateral alignment pulse of the track,
-a sin^2 kink of amplitude ``A`` over 10 m beginning 5 m ahead of the leading wheelset, fed as the
-alignment input of each wheelset delayed by its position:
+**Definition.** The nonlinear critical speed is the lowest speed at which a hunting solution (a
+limit cycle, or a motion that grows to the flange) exists: the fold of the periodic branch
+(True 1999; Bigoni, True and Engsig-Karup 2014, whose DYTSI traces it so). Below it every motion
+decays; between it and the linear critical speed (the Hopf point, where the centred running loses
+its stability) a large disturbance hunts and a small one dies out when the branch is subcritical.
 
-- branch (a), **from a large disturbance** (``A`` = 6 mm, about the flange clearance of S1002 on
-  60E1, 6.3-6.9 mm), at speeds stepping **down** from the top of the grid;
-- branch (b), **from a small disturbance** (``A`` = 0.5 mm), at speeds stepping **up**.
+**Method.** The kernel (:func:`ridesim.nonlinear.step.step_coach`) runs one speed at a time; a run
+can start from the final state of another (:class:`ridesim.nonlinear.step.CoachState`):
 
-The part of a run after the pulse has left the last wheelset is cut into three equal windows
-(at least 3 s each); the amplitude A_k of a window is half the peak-to-peak lateral shift of the
-leading wheelset relative to the track in it, the run's **amplitude** A3, the last window's. A run
-**hunts** (a limit cycle survives, or the motion grows) when
+- **down-branch**: at the top speed of the grid the coach meets one lateral alignment pulse of
+  the track (a sin^2 kink of ``large`` = 6 mm over 10 m beginning 5 m ahead of the leading
+  wheelset, fed to each wheelset delayed by its position; :data:`FIRST_DURATION` s); then the speed
+  steps **down** the grid, each run starting from the previous run's final state
+  (:data:`DURATION` s, no pulse), following the cycle until it dies. A speed at which the motion has
+  died (or left the wheel-rail table) is followed by a fresh large pulse at the next speed, so a
+  second hunting branch below a gap is found too: the outcome is never assumed to be monotonic
+  in speed.
+- **fold**: the lowest speed of the down-branch that hunts and the grid speed below it bracket the
+  fold; the bracket is bisected to ``tolerance_kmh`` (1 km/h), each run continuing from the state
+  of the lowest hunting run so far (the cycle, not a fresh disturbance).
+- **up-branch**: each speed afresh from a small pulse (``small`` = 0.5 mm), stepping up; the
+  lowest speed at which it hunts is the onset of a small disturbance, near the Hopf point.
 
-- the decay rate sigma = ln(A3 / A2) / window is above -:data:`DECAY_TOLERANCE` (2e-3 1/s, a time
-  constant over 500 s, 28 km of track at 200 km/h: no decay that matters on a line); on a
-  converged cycle sigma is zero to the sampling of the peaks (1e-4 relative at 3 Hz, dt = 1 ms);
-  on the equivalent cone without saturation (a linear system) its sign is that of the least-damped
-  mode's Re lambda, and the tolerance moves the critical speed by sigma_tol / (d sigma / d V),
-  0.1 km/h on manchester-benchmark at conicity 0.1 (d sigma / d V = 0.04 1/s per km/h there);
-- or the amplitude still falls, slower than :data:`FAST_DECAY` (0.1 1/s), towards a cycle: Aitken's
-  delta-squared limit of A1, A2, A3 (the P of A_k = P + c r^k) is at least :data:`CYCLE_SHARE` of
-  A3. A large disturbance that settles on a smaller cycle below the flange (manchester-benchmark on
-  S1002 / 60E1 at 240 km/h: from flange contact down to 1.66 mm) falls fast at first; a geometric
-  decay to the track centre has P = 0.
+**Classification of a run** (:func:`classify`) by the leading wheelset's lateral shift relative to
+the track over the run after its transient (after the pulse has left the last wheelset, or after
+:data:`TRANSIENT` s of a continued run), cut into three equal windows (at least :data:`MIN_WINDOW`
+s each), A_k half the peak-to-peak of window k:
 
-A run that leaves the wheel-rail table (flange climbing on profiles, a shift beyond 100 mm on the
-cone, where no flange stops a growing motion) counts as hunting, its amplitude not defined. A run
-whose Newton iterations fail is run again at half the time step; if it fails again it is kept as
-"not converged", neither hunting nor decaying, left out of the bracket and named in the note.
+- the rate rho = ln(A3 / A1) / (2 window) [1/s] (the cycle's growth over the last several periods);
+- **"decays"** when there is no cycle left: A3 below :data:`AMPLITUDE_FLOOR` (0.01 mm) or fewer
+  than two periods in the last window (a wheelset resting off-centre on a nearly cylindrical
+  contact does not hunt);
+- **"steady"** when |rho| <= :data:`RATE_TOLERANCE` (0.01 1/s: a time constant over 100 s), or when
+  the amplitude falls slower than :data:`FAST_DECAY` towards a cycle of at least
+  :data:`CYCLE_SHARE` of it (Aitken's delta-squared limit of A1, A2, A3);
+- **"growing"** when rho > :data:`RATE_TOLERANCE`; "steady" and "growing" hunt;
+- a run that decays slowly (-FAST_DECAY < rho < -RATE_TOLERANCE) without a cycle in sight is
+  continued from its final state, up to :data:`EXTENSIONS` times, and classified again: near the
+  fold a dying cycle lingers;
+- **"decays"** otherwise. A run that leaves the wheel-rail table hunts ("left the table": flange
+  climbing on profiles, a shift beyond 100 mm on the cone); a run whose Newton iterations fail is
+  run again at half the time step, and if it fails again it is "not converged", neither.
 
-**Nonlinear critical speed**: stepping branch (a) down, the first speed at which the motion decays
-and the speed above it bracket the lowest speed at which a hunting motion survives; bisection
-on speed narrows the bracket to ``tolerance_kmh`` (1 km/h) and the upper end is reported.
-It depends on the disturbance and the run's length (a slowly converging cycle near the fold can
-be taken for a decay); docs/nonlinear-stability.md shows by how much (lhb-tare: 187.5 km/h, 188.1
-with 25 s runs, 208.1 with a 4 mm pulse).
+On the equivalent cone without saturation (a linear system) rho is the least-damped mode's
+Re lambda and the tolerance moves the fold by RATE_TOLERANCE / (d Re lambda / d V), 0.25 km/h on
+manchester-benchmark at conicity 0.1; with saturation the branch is supercritical there and the
+fold is the Hopf point (tests/test_nonlinear_stability.py).
 
 **Linear critical speeds** beside it: :func:`ridesim.stability.critical_speed` of the linear coach
 on the table's linearisation (``coach.contact``, the equivalent conicity at 3 mm), which has pure
@@ -58,20 +66,25 @@ import numpy as np
 
 from ..errors import InputError
 
-#: Pulse amplitudes [m] of branch (a) and (b), the pulse's length [m] and where it starts [m].
+#: Pulse amplitudes [m] of the down- and up-branch, the pulse's length [m] and where it starts [m].
 LARGE, SMALL, PULSE_LENGTH, PULSE_START = 6e-3, 0.5e-3, 10.0, 5.0
-#: Decay rate [1/s] above minus which a run counts as hunting (module docstring).
-DECAY_TOLERANCE = 2e-3
+#: A run hunts steadily when its amplitude changes by less than this rate [1/s] (module docstring).
+RATE_TOLERANCE = 1e-2
+#: Below this amplitude [m] (half peak-to-peak) no cycle is left.
+AMPLITUDE_FLOOR = 1e-5
 #: A decaying amplitude converging on a cycle (Aitken's limit) of at least this share of it hunts.
 CYCLE_SHARE = 0.5
 #: A decay faster than this [1/s] (the amplitude halves within 7 s) is a decay whatever Aitken says.
 FAST_DECAY = 0.1
-#: Simulated time per run [s], the time step [s] and the shortest of the three windows [s].
-DURATION, DT, MIN_WINDOW = 15.0, 1e-3, 3.0
-#: Times a run whose Newton iterations fail is run again with half the time step.
-RETRIES = 1
+#: Simulated time [s] of a run from a pulse, of a continued run, the transient left out of a
+#: continued run, and the shortest of the three windows [s].
+FIRST_DURATION, DURATION, TRANSIENT, MIN_WINDOW = 15.0, 10.0, 1.0, 3.0
+#: The time step [s]; continuations of a slowly decaying run; reruns at half the step after a
+#: failed Newton step.
+DT, EXTENSIONS, RETRIES = 1e-3, 2, 1
 #: Width [km/h] to which bisection narrows the bracket of the nonlinear critical speed.
 TOLERANCE_KMH = 1.0
+HUNTING = ("steady", "growing", "left the table")
 
 
 @dataclass(frozen=True)
@@ -79,26 +92,31 @@ class BranchPoint:
     """One run of the diagram."""
 
     speed: float            #: [m/s]
-    disturbance: float      #: amplitude of the alignment pulse [m]
+    disturbance: float      #: amplitude of the alignment pulse [m]; 0 for a run continued from a state
     amplitude: float        #: half peak-to-peak shift of the leading wheelset, last window [m]; nan if it left the table
-    decay_rate: float       #: sigma [1/s] (module docstring); inf when it left the table
+    decay_rate: float       #: rho [1/s] (module docstring; < 0 decays); inf when it left the table
     frequency: float        #: from the zero crossings of the last window [Hz]
-    outcome: str            #: "hunting", "decays", "left the table" or "not converged" (neither)
+    outcome: str            #: "steady", "growing", "decays", "left the table" or "not converged"
     stability: dict = field(default_factory=dict)   #: safety.assess's running-stability fields
-    cycle: float = math.nan  #: the amplitude it converges on, Aitken's limit [m] (decay docstring)
+    cycle: float = math.nan  #: the amplitude it converges on, Aitken's limit [m] (classify)
     dt: float = DT           #: the time step the run took [s] (halved after a failed Newton step)
+    duration: float = 0.0    #: simulated time [s], continuations included
+    start: str = ""          #: "pulse" or "continued from V km/h"
+    state: object = None     #: its final ridesim.nonlinear.step.CoachState (None if it left the table)
 
     @property
     def hunting(self) -> bool:
-        return self.outcome in ("hunting", "left the table")
+        return self.outcome in HUNTING
 
     def to_dict(self) -> dict:
-        return {"speed_kmh": self.speed * 3.6, "disturbance_mm": self.disturbance * 1e3,
-                "amplitude_mm": None if math.isnan(self.amplitude) else self.amplitude * 1e3,
-                "decay_rate_per_s": None if not math.isfinite(self.decay_rate) else self.decay_rate,
-                "frequency_hz": None if math.isnan(self.frequency) else self.frequency,
-                "cycle_amplitude_mm": None if math.isnan(self.cycle) else self.cycle * 1e3,
-                "outcome": self.outcome, "hunting": self.hunting, "dt_s": self.dt,
+        def num(x, scale=1.0):
+            return None if not math.isfinite(x) else float(x) * scale
+
+        return {"speed_kmh": float(self.speed) * 3.6, "disturbance_mm": float(self.disturbance) * 1e3,
+                "start": self.start, "amplitude_mm": num(self.amplitude, 1e3),
+                "decay_rate_per_s": num(self.decay_rate), "frequency_hz": num(self.frequency),
+                "cycle_amplitude_mm": num(self.cycle, 1e3), "outcome": self.outcome,
+                "hunting": self.hunting, "dt_s": float(self.dt), "duration_s": float(self.duration),
                 "en14363": self.stability}
 
 
@@ -106,10 +124,10 @@ class BranchPoint:
 class Bifurcation:
     """The bifurcation diagram of one vehicle, contact and friction (module docstring)."""
 
-    down: tuple                     #: branch (a), BranchPoints, speeds descending
-    up: tuple                       #: branch (b), speeds ascending
+    down: tuple                     #: down-branch, BranchPoints, speeds descending
+    up: tuple                       #: up-branch, speeds ascending
     bisection: tuple                #: the runs that refined the bracket, in order
-    critical_speed: float | None    #: nonlinear critical speed [m/s]
+    critical_speed: float | None    #: nonlinear critical speed, the fold [m/s]
     bracket: tuple                  #: (decays, hunts) [m/s] at the end, or ()
     note: str
     linear: object                  #: ridesim.stability.CriticalSpeed on coach.contact
@@ -117,8 +135,9 @@ class Bifurcation:
     friction: float
     contact: object                 #: the linearisation (ridesim.contact.Contact)
     table_source: str
-    duration: float                 #: [s]
+    duration: float                 #: [s] of a continued run
     dt: float                       #: [s]
+    onset: float | None = None      #: lowest speed at which the small disturbance hunts [m/s]
 
     @property
     def critical_speed_kmh(self) -> float | None:
@@ -128,14 +147,16 @@ class Bifurcation:
         lin = self.linear
         return {
             "nonlinear_critical_speed_kmh": self.critical_speed_kmh,
-            "nonlinear_bracket_kmh": [v * 3.6 for v in self.bracket],
+            "nonlinear_bracket_kmh": [float(v) * 3.6 for v in self.bracket],
+            "small_disturbance_onset_kmh": None if self.onset is None else self.onset * 3.6,
             "critical_speed_kmh": lin.speed_kmh, "critical_frequency_hz": lin.frequency,
             "critical_mode": lin.label,
             "critical_speed_maxwell_dampers_kmh": (None if self.linear_maxwell is None
                                                    else self.linear_maxwell * 3.6),
             "note": self.note, "friction": None if math.isinf(self.friction) else self.friction,
             "equivalent_conicity": self.contact.conicity, "contact_source": self.table_source,
-            "duration_s": self.duration, "dt_s": self.dt, "decay_tolerance_per_s": DECAY_TOLERANCE,
+            "method": "continuation", "duration_s": self.duration, "dt_s": self.dt,
+            "rate_tolerance_per_s": RATE_TOLERANCE,
             "branches": {"large_disturbance_down": [p.to_dict() for p in self.down],
                          "small_disturbance_up": [p.to_dict() for p in self.up],
                          "bisection": [p.to_dict() for p in self.bisection]},
@@ -177,16 +198,17 @@ def pulse_passed(coach, length: float = PULSE_LENGTH, start: float = PULSE_START
 
 
 def decay(shift: np.ndarray, dt: float, begin: int) -> tuple[float, float, float, float]:
-    """(amplitude [m], decay rate [1/s], extrapolated cycle amplitude [m], frequency [Hz]) of a
-    shift history from sample ``begin`` on, cut into three equal windows: the amplitude A3 is half
-    the last window's peak-to-peak, the rate ln(A3 / A2) over a window's length, the cycle amplitude
+    """(amplitude [m], rate [1/s], extrapolated cycle amplitude [m], frequency [Hz]) of a shift
+    history from sample ``begin`` on, cut into three equal windows: the amplitude A3 is half the
+    last window's peak-to-peak, the rate ln(A3 / A1) over two windows' length, the cycle amplitude
     Aitken's delta-squared limit of A1, A2, A3 (A_k = P + c r^k solved for P: 0 for a geometric
     decay, the cycle's amplitude for a geometric approach to it; nan when the differences do not
-    shrink geometrically, 0 < r < 1), and the frequency from the last window's zero crossings."""
+    shrink geometrically, 0 < r < 1), and the frequency from the last window's zero crossings
+    (nan with fewer than three)."""
     tail = shift[begin:]
     w = tail.size // 3
     a1, a2, a3 = (0.5 * float(np.ptp(tail[k * w:(k + 1) * w])) for k in range(3))
-    rate = math.log(a3 / a2) / (w * dt) if a2 > 0.0 and a3 > 0.0 else -math.inf
+    rate = math.log(a3 / a1) / (2 * w * dt) if a1 > 0.0 and a3 > 0.0 else -math.inf
     d1, d2 = a2 - a1, a3 - a2
     cycle = a3 - d2 * d2 / (d2 - d1) if d1 != 0.0 and 0.0 < d2 / d1 < 1.0 else math.nan
     last = tail[2 * w:3 * w]
@@ -195,58 +217,98 @@ def decay(shift: np.ndarray, dt: float, begin: int) -> tuple[float, float, float
     return a3, rate, cycle, freq
 
 
-def verdict(amplitude: float, rate: float, cycle: float) -> str:
-    """"hunting" when the amplitude does not decay (rate >= -:data:`DECAY_TOLERANCE`), or decays
-    slower than :data:`FAST_DECAY` towards a cycle of at least :data:`CYCLE_SHARE` of it (Aitken's
-    limit), else "decays"."""
-    if rate >= -DECAY_TOLERANCE:
-        return "hunting"
-    if rate > -FAST_DECAY and math.isfinite(cycle) and cycle >= CYCLE_SHARE * amplitude:
-        return "hunting"
+def classify(amplitude: float, rate: float, cycle: float, frequency: float) -> str:
+    """"decays", "steady" or "growing" (module docstring); "slow" for a slow decay with no cycle
+    in sight, which :func:`run_point` continues before it decides."""
+    if not (amplitude >= AMPLITUDE_FLOOR and math.isfinite(frequency)):
+        return "decays"
+    if rate > RATE_TOLERANCE:
+        return "growing"
+    if rate >= -RATE_TOLERANCE:
+        return "steady"
+    if rate > -FAST_DECAY:
+        if math.isfinite(cycle) and cycle >= CYCLE_SHARE * amplitude:
+            return "steady"
+        return "slow"
     return "decays"
 
 
+def _segment(coach, state, disturbance, duration, dt):
+    """One run of ``duration`` [s] from ``state`` (None: the static start), with an alignment pulse
+    of ``disturbance`` [m] (0: none): (response, first sample of the windows)."""
+    from .step import step_coach
+
+    nt = int(round(duration / dt)) + 1
+    if disturbance > 0.0:
+        eta, eta_dot = alignment_pulse(coach, disturbance, dt, nt)
+        begin = int(math.ceil(pulse_passed(coach) / dt))
+    else:
+        m = len(coach.system.input_labels)
+        eta, eta_dot = np.zeros((1, m, nt)), np.zeros((1, m, nt))
+        begin = int(math.ceil(TRANSIENT / dt))
+    if (nt - begin) * dt < 3 * MIN_WINDOW:
+        raise InputError(f"at {coach.speed * 3.6:g} km/h a run of {duration:g} s leaves less than "
+                         f"three windows of {MIN_WINDOW:g} s after its transient ({begin * dt:.3g} s):"
+                         " give a longer duration or higher speeds")
+    res = step_coach(coach, eta, eta_dot, dt, np.zeros((0, coach.n_dof)), initial=state)
+    return res, begin
+
+
 def run_point(vehicle, speed: float, disturbance: float, contact, table, friction: float,
-              duration: float = DURATION, dt: float = DT, retries: int = RETRIES) -> BranchPoint:
-    """One run of the diagram at ``speed`` [m/s] after a pulse of ``disturbance`` [m]; a run whose
-    Newton iterations fail is run again with half the time step, up to ``retries`` times (violent
-    flange contact without saturation needs 0.5 ms: manchester-benchmark, S1002 / 60E1 at 1:40,
-    170 km/h)."""
+              duration: float = FIRST_DURATION, dt: float = DT, retries: int = RETRIES,
+              state=None, start: str = "pulse", extensions: int = EXTENSIONS, coach=None) -> BranchPoint:
+    """One run of the diagram at ``speed`` [m/s]: from the static start after a pulse of
+    ``disturbance`` [m], or from ``state`` (a :class:`~ridesim.nonlinear.step.CoachState`, the
+    final state of another run: continuation; then ``disturbance`` is 0). A slow decay is continued
+    up to ``extensions`` times (:func:`classify`); a run whose Newton iterations fail is run again
+    with half the time step, up to ``retries`` times (violent flange contact without saturation
+    needs 0.5 ms: manchester-benchmark, S1002 / 60E1 at 1:40, 170 km/h)."""
     from .coach import build_coach
     from .safety import assess_coach
-    from .step import LeftTable, NotConverged, step_coach
+    from .step import LeftTable, NotConverged
 
-    coach = build_coach(vehicle, speed, friction, contact, table)
-    t_pass = pulse_passed(coach)
-    if duration - t_pass < 3 * MIN_WINDOW:
-        raise InputError(f"at {speed * 3.6:g} km/h the pulse leaves the last wheelset at "
-                         f"{t_pass:.3g} s; a run of {duration:g} s leaves less than three windows of "
-                         f"{MIN_WINDOW:g} s after it: give a longer duration or higher speeds")
+    coach = coach or build_coach(vehicle, speed, friction, contact, table)   # vehicle None: coach given
+    total = 0.0
     for attempt in range(retries + 1):
-        nt = int(round(duration / dt)) + 1
-        begin = int(math.ceil(t_pass / dt))
-        eta, eta_dot = alignment_pulse(coach, disturbance, dt, nt)
         try:
-            res = step_coach(coach, eta, eta_dot, dt, np.zeros((0, coach.n_dof)))
+            res, begin = _segment(coach, state, disturbance, duration, dt)
             break
         except LeftTable:
-            return BranchPoint(speed, disturbance, math.nan, math.inf, math.nan,
-                               "left the table", {}, math.nan, dt)
+            return BranchPoint(speed, disturbance, math.nan, math.inf, math.nan, "left the table",
+                               {}, math.nan, dt, duration, start, None)
         except NotConverged:
             if attempt == retries:
                 return BranchPoint(speed, disturbance, math.nan, math.nan, math.nan,
-                                   "not converged", {}, math.nan, dt)
+                                   "not converged", {}, math.nan, dt, duration, start, None)
             dt *= 0.5
-    one = {k: dict(h, data=h["data"][0]) for k, h in res.extra.items()}
-    amp, rate, cycle, freq = decay(one["wheelset_shift"]["data"][0], dt, begin)
-    outcome = verdict(amp, rate, cycle)
-    # EN 14363's band-pass f0 is the instability's frequency: the shift's, when the run hunts
-    q = assess_coach(coach, vehicle, one, dt, begin,
-                     instability_frequency=freq if outcome == "hunting" else None)
-    keys = ("stability_frequency_hz", "sum_y_rms_max_kn", "sum_y_rms_limit_kn", "frame_acc_rms_max",
-            "frame_acc_rms_limit", "window_covered", "stable")
-    return BranchPoint(speed, disturbance, amp, rate, freq, outcome, {k: q[k] for k in keys}, cycle,
-                       dt)
+    total += duration
+    while True:
+        one = {k: dict(h, data=h["data"][0]) for k, h in res.extra.items()}
+        amp, rate, cycle, freq = decay(one["wheelset_shift"]["data"][0], dt, begin)
+        outcome = classify(amp, rate, cycle, freq)
+        if outcome != "slow" or extensions <= 0:
+            break
+        extensions -= 1
+        try:
+            res, begin = _segment(coach, res.final[0], 0.0, duration, dt)
+        except LeftTable:
+            return BranchPoint(speed, disturbance, math.nan, math.inf, math.nan, "left the table",
+                               {}, math.nan, dt, total + duration, start, None)
+        except NotConverged:
+            return BranchPoint(speed, disturbance, math.nan, math.nan, math.nan, "not converged",
+                               {}, math.nan, dt, total + duration, start, None)
+        total += duration
+    outcome = "decays" if outcome == "slow" else outcome
+    hunts = outcome in HUNTING
+    stability = {}
+    if vehicle is not None:
+        # EN 14363's band-pass f0 is the instability's frequency: the shift's, when the run hunts
+        q = assess_coach(coach, vehicle, one, dt, begin, instability_frequency=freq if hunts else None)
+        keys = ("stability_frequency_hz", "sum_y_rms_max_kn", "sum_y_rms_limit_kn",
+                "frame_acc_rms_max", "frame_acc_rms_limit", "window_covered", "stable")
+        stability = {k: q[k] for k in keys}
+    return BranchPoint(speed, disturbance, amp, rate, freq, outcome, stability, cycle, dt, total,
+                       start, res.final[0])
 
 
 def maxwell_critical_speed(vehicle, contact, table, v_min: float, v_max: float,
@@ -293,83 +355,113 @@ def maxwell_critical_speed(vehicle, contact, table, v_min: float, v_max: float,
 
 def bifurcation(vehicle, speeds, contact=None, table=None, friction: float | None = None,
                 large: float = LARGE, small: float = SMALL, duration: float = DURATION,
-                dt: float = DT, tolerance_kmh: float = TOLERANCE_KMH, progress=None) -> Bifurcation:
+                dt: float = DT, tolerance_kmh: float = TOLERANCE_KMH, progress=None,
+                first_duration: float = FIRST_DURATION, up: bool = True, coach_options=None,
+                start=None, builder=None) -> Bifurcation:
     """The bifurcation diagram of ``vehicle`` over ``speeds`` [m/s] (at least two) on ``table`` and
     its linearisation ``contact`` (default :func:`ridesim.nonlinear.coach.nonlinear_contact` of the
     vehicle) at ``friction`` (default :data:`ridesim.nonlinear.coach.DEFAULT_FRICTION`;
-    ``math.inf`` for no saturation); ``progress(done, total)`` is called after each run."""
+    ``math.inf`` for no saturation), by continuation (module docstring). ``duration`` [s] per
+    continued speed, ``first_duration`` [s] per run from a pulse; ``up``: run the up-branch too;
+    ``coach_options``: keywords of :func:`ridesim.nonlinear.coach.build_coach` (``spin``,
+    ``roll_rate``); ``start``: a CoachState to begin the down-branch from instead of the pulse;
+    ``progress(done, total)`` is called after each run. ``builder(V)``: instead of a vehicle, any
+    coach by speed (such as :mod:`ridesim.nonlinear.simple`'s wheelset; ``vehicle`` None, no
+    EN 14363 assessment, ``contact``/``table``/``friction`` those of the coaches it builds)."""
     from ..lateral import require_lateral
-    from ..stability import critical_speed
-    from .coach import DEFAULT_FRICTION, check_friction, nonlinear_contact
+    from ..stability import critical_speed, find_critical_speed
+    from .coach import DEFAULT_FRICTION, build_coach, check_friction, nonlinear_contact
 
-    require_lateral(vehicle)
+    if builder is None:
+        require_lateral(vehicle)
     friction = check_friction(DEFAULT_FRICTION if friction is None else friction, allow_inf=True)
     v = np.unique(np.asarray(speeds, dtype=float))
     if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)) or np.any(v <= 0.0):
         raise InputError("give at least two different speeds, finite and > 0 [m/s]")
     for name, val in (("large", large), ("small", small), ("duration", duration), ("dt", dt),
-                      ("tolerance_kmh", tolerance_kmh)):
+                      ("tolerance_kmh", tolerance_kmh), ("first_duration", first_duration)):
         if not (math.isfinite(val) and val > 0.0):
             raise InputError(f"{name} {val!r} must be finite and > 0")
-    if table is None:
-        contact, table = nonlinear_contact(vehicle)
-    total = 2 * v.size
+    if builder is None:
+        if table is None:
+            contact, table = nonlinear_contact(vehicle)
+        options = dict(coach_options or {})
+
+        def builder(V):
+            return build_coach(vehicle, V, friction, contact, table, **options)
+    else:
+        sample = builder(float(v[-1]))
+        contact, table, friction = sample.contact, sample.table, sample.friction
+    total = (2 if up else 1) * v.size
     done = [0]
 
-    def point(V, a):
-        p = run_point(vehicle, float(V), a, contact, table, friction, duration, dt)
+    def point(V, state=None, a=large, start_note="pulse"):
+        coach = builder(float(V))
+        if state is None:
+            p = run_point(vehicle, float(V), a, contact, table, friction, first_duration, dt,
+                          coach=coach, start=start_note)
+        else:
+            p = run_point(vehicle, float(V), 0.0, contact, table, friction, duration, dt,
+                          state=state, start=start_note, coach=coach)
         done[0] += 1
         if progress is not None:
             progress(done[0], total)
         return p
 
-    down = [point(V, large) for V in v[::-1]]
-    up = [point(V, small) for V in v]
+    down, state, prev = [], start, None
+    for V in v[::-1]:
+        note_ = "pulse" if state is None else (f"continued from {prev * 3.6:.4g} km/h" if prev
+                                               else "given state")
+        p = point(V, state, large, note_)
+        down.append(p)
+        state = p.state if p.hunting else None
+        prev = V
+    ups = [point(V, None, small) for V in v] if up else []
     refined, bracket, note = [], (), ""
-    above = None          # the lowest speed that hunted before the first decay, stepping down
-    first_decay = None
-    for p in down:
-        if p.hunting:
-            above = p
-        elif p.outcome == "decays":
-            first_decay = p
-            break
-    failed = [p.speed * 3.6 for p in down + up if p.outcome == "not converged"]
+    failed = [p.speed * 3.6 for p in down + ups if p.outcome == "not converged"]
     if failed:
         note = (f"the Newton iterations did not converge at {', '.join(f'{x:g}' for x in failed)} km/h "
                 "(runs left out); ")
-    if above is None:
+    hunts = [i for i, p in enumerate(down) if p.hunting]
+    if not hunts:
         crit = None
-        note += ("no hunting on this grid: the large disturbance decays at "
-                 f"{down[0].speed * 3.6:g} km/h, the highest speed run")
-    elif first_decay is None:
+        note += ("no hunting on this grid: the large disturbance decays at every speed from "
+                 f"{down[0].speed * 3.6:g} km/h down")
+    elif hunts[-1] == len(down) - 1:
         crit = None
-        note += (f"hunting after the large disturbance down to {above.speed * 3.6:g} km/h, the "
-                 "lowest speed run")
+        note += (f"hunting after the large disturbance down to {down[-1].speed * 3.6:g} km/h, the "
+                 "lowest speed run: the fold lies lower")
     else:
-        lo, hi = first_decay.speed, above.speed
-        while (hi - lo) * 3.6 > tolerance_kmh:
+        low = down[hunts[-1]]
+        below = down[hunts[-1] + 1]
+        lo, hi, st = below.speed, low.speed, low.state
+        while below.outcome != "not converged" and (hi - lo) * 3.6 > tolerance_kmh:
             total += 1
             mid = 0.5 * (lo + hi)
-            p = point(mid, large)
+            p = point(mid, st, large, f"continued from {hi * 3.6:.4g} km/h" if st is not None else "pulse")
             refined.append(p)
             if p.outcome == "not converged":
                 note += f"the bisection stopped at {mid * 3.6:g} km/h, where Newton did not converge"
                 break
             if p.hunting:
-                hi = mid
+                hi, st = mid, (p.state if p.state is not None else st)
             else:
                 lo = mid
         crit, bracket = hi, (lo, hi)
-    lin = critical_speed(vehicle, contact, v_min=max(1.0, 0.5 * float(v[0])),
-                         v_max=max(1.5 * float(v[-1]), 2.0), step=2.0)
-    maxwell = maxwell_critical_speed(vehicle, contact, table, max(1.0, 0.5 * float(v[0])),
-                                     max(1.5 * float(v[-1]), 2.0), 2.0)
-    return Bifurcation(down=tuple(down), up=tuple(up), bisection=tuple(refined), critical_speed=crit,
+    onset = next((p.speed for p in ups if p.hunting), None)
+    scan = (max(1.0, 0.5 * float(v[0])), max(1.5 * float(v[-1]), 2.0), 2.0)
+    if vehicle is None:
+        lin = find_critical_speed(lambda V: builder(V).linear, *scan)
+        maxwell = None
+    else:
+        lin = critical_speed(vehicle, contact, v_min=scan[0], v_max=scan[1], step=scan[2])
+        maxwell = maxwell_critical_speed(vehicle, contact, table, *scan)
+    return Bifurcation(down=tuple(down), up=tuple(ups), bisection=tuple(refined), critical_speed=crit,
                        bracket=bracket, note=note, linear=lin, linear_maxwell=maxwell,
                        friction=friction, contact=contact, table_source=table.source,
-                       duration=float(duration), dt=float(dt))
+                       duration=float(duration), dt=float(dt), onset=onset)
 
 
-__all__ = ["BranchPoint", "Bifurcation", "alignment_pulse", "pulse_passed", "decay", "run_point",
-           "maxwell_critical_speed", "bifurcation", "LARGE", "SMALL", "DECAY_TOLERANCE", "DURATION"]
+__all__ = ["BranchPoint", "Bifurcation", "alignment_pulse", "pulse_passed", "decay", "classify",
+           "run_point", "maxwell_critical_speed", "bifurcation", "LARGE", "SMALL", "RATE_TOLERANCE",
+           "DURATION", "FIRST_DURATION"]

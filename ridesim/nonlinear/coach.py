@@ -41,6 +41,11 @@ from .wheelrail import COLUMNS, WheelRailTable, cone_table, table_from_profiles
 #: simulation value (EN 14363 leaves it to the model); 0.3 is a common dry-rail value between the
 #: 0.15 of stability studies on low adhesion and the 0.36-0.4 of derailment cases. ASSUMED.
 DEFAULT_FRICTION = 0.3
+#: A wheelset's polar moment of inertia about its axle when the vehicle file gives none
+#: (``[lateral.wheelsets] spin_inertia``) [kg m^2]: the Manchester benchmark wheelset's 112 kg m^2
+#: (Iwnicki 1998, recalled, not read in a stored source); ASSUMED for any other vehicle. Within a
+#: factor of two it hardly matters: the spin settles in I V / (2 r0^2 f11), about a millisecond.
+DEFAULT_SPIN_INERTIA = 112.0
 #: A yaw damper's blow-off slope when the file gives none: a tenth of its damping (assumed).
 BLOW_OFF_SLOPE = 0.1
 _NO_BLOW_OFF = 1e300
@@ -64,6 +69,12 @@ class NonlinearCoach:
     frame_acc: np.ndarray     #: (4, n): the bogie frame's lateral acceleration above each wheelset
     element_names: tuple
     load_exponent: float      #: the creep coefficients' load dependence (2/3 Hertz, 0 constant)
+    #: each wheelset's polar moment of inertia about its axle [kg m^2]: its rotation perturbation
+    #: is a coordinate of the kernel (0: the wheelset turns at V / r0, no spin freedom)
+    spin_inertia: float = 0.0
+    #: whether the lateral creepage includes the wheelset's roll rate (the table's roll slope
+    #: times y'); the linear model leaves it out
+    roll_rate: bool = False
 
     @property
     def n_dof(self) -> int:
@@ -163,9 +174,16 @@ def check_friction(friction, allow_inf: bool = False) -> float:
 
 
 def build_coach(vehicle, speed: float, friction: float = DEFAULT_FRICTION, contact=None,
-                table: WheelRailTable | None = None) -> NonlinearCoach:
+                table: WheelRailTable | None = None, spin: bool = True,
+                roll_rate: bool = False) -> NonlinearCoach:
     """The nonlinear lateral coach of ``vehicle`` at ``speed`` [m/s] on ``table`` (with its
-    linearisation ``contact``; both default to :func:`nonlinear_contact` of the vehicle)."""
+    linearisation ``contact``; both default to :func:`nonlinear_contact` of the vehicle).
+
+    ``spin``: each wheelset's rotation perturbation is a coordinate, with the polar moment of
+    inertia ``[lateral.wheelsets] spin_inertia`` (default :data:`DEFAULT_SPIN_INERTIA`), driven by
+    the longitudinal creep forces' moment about the axle; False holds every wheelset at V / r0
+    (ridesim 0.3's nonlinear coach). ``roll_rate``: include the wheelset's roll rate in the
+    lateral creepage (as DYTSI does; docs/nonlinear-model.md says what it changes)."""
     from ..lateral import assemble_lateral, lateral_parts, require_lateral
 
     lat = require_lateral(vehicle)
@@ -219,4 +237,11 @@ def build_coach(vehicle, speed: float, friction: float = DEFAULT_FRICTION, conta
                           friction=float(friction), wheelset_load=parts["wheelset_load"], wsi=wsi,
                           probes=tuple(np.ascontiguousarray(p) for p in probes), bump=bump,
                           dampers=dampers, frame_acc=frame_acc, element_names=tuple(names),
-                          load_exponent=table.load_exponent)
+                          load_exponent=table.load_exponent,
+                          spin_inertia=spin_inertia(vehicle) if spin else 0.0, roll_rate=bool(roll_rate))
+
+
+def spin_inertia(vehicle) -> float:
+    """A wheelset's polar moment of inertia [kg m^2]: the vehicle file's, or the assumed default."""
+    given = vehicle.lateral.wheelset_spin_inertia
+    return DEFAULT_SPIN_INERTIA if given is None else float(given)

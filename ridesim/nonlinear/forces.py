@@ -27,17 +27,26 @@ def saturation(f_lin, mu_n):
 
 
 @njit(cache=True)
-def wheelset_forces(tab, y0, dy, yrel, psi, yd, psid, theta, m_roll, V, r0, mu, W, n_exp, out):
+def wheelset_forces(tab, y0, dy, yrel, psi, yd, psid, spind, theta, m_roll, V, r0, mu, W, n_exp,
+                    roll_rate, out):
     """Wheel-rail forces on one wheelset; False if ``yrel`` is beyond the table.
 
     ``yrel`` its shift relative to the track [m], ``psi`` yaw [rad], ``yd``, ``psid`` their rates,
-    ``theta`` the track's cross-level [rad], ``m_roll`` the roll moment the primary applies on it
-    about the track centre at rail level [N m], ``W`` its load on the rails [N], ``n_exp`` the
-    exponent of the creep coefficients' load dependence (2/3 Hertz, 0 constant).
+    ``spind`` the rate of its rotation perturbation beta' [rad/s] (the wheelset turns at
+    V / r0 + beta'; 0 for a wheelset held at V / r0), ``theta`` the track's cross-level [rad],
+    ``m_roll`` the roll moment the primary applies on it about the track centre at rail level
+    [N m], ``W`` its load on the rails [N], ``n_exp`` the exponent of the creep coefficients' load
+    dependence (2/3 Hertz, 0 constant), ``roll_rate`` 1.0 to include the wheelset's roll rate
+    (the table's roll slope times y') in the lateral creepage, 0.0 to leave it out.
 
-    ``out`` (7,): lateral force [N] and yaw moment [N m] on the wheelset (ground frame), Y_L, Y_R
+    ``out`` (8,): lateral force [N] and yaw moment [N m] on the wheelset (ground frame), Y_L, Y_R
     (the rail's lateral force on each wheel in the track plane, +Y to the left) and Q_L, Q_R (the
-    vertical loads) [N], and the largest creep-force use F / (mu N) of the two wheels.
+    vertical loads) [N], the largest creep-force use F / (mu N) of the two wheels, and the
+    moment of the longitudinal creep forces about the axle in the sense of beta [N m].
+
+    The wheel loads balance the wheelset's load W, which acts at its centre, shifted ``yrel`` from
+    the track centre, and the primary's roll moment about the track centre:
+    Q_L + Q_R = W, Q_L b_L - Q_R b_R = W yrel - m_roll.
     """
     ny = tab.shape[0]
     x = (yrel - y0) / dy
@@ -50,10 +59,13 @@ def wheelset_forces(tab, y0, dy, yrel, psi, yd, psid, theta, m_roll, V, r0, mu, 
     span = tab[i, _B] + w * (tab[i + 1, _B] - tab[i, _B]) + tab[i, _B + 1] + w * (tab[i + 1, _B + 1] - tab[i, _B + 1])
     b_l = tab[i, _B] + w * (tab[i + 1, _B] - tab[i, _B])
     b_r = span - b_l
-    q_l = (W * b_r - m_roll) / span
-    q_r = (W * b_l + m_roll) / span
+    q_l = (W * (b_r + yrel) - m_roll) / span
+    q_r = (W * (b_l - yrel) + m_roll) / span
+    # the wheelset's roll rate: the table's roll slope times the shift's rate
+    phid = roll_rate * (tab[i + 1, _ROLL] - tab[i, _ROLL]) / dy * yd
     fy = 0.0
     mz = 0.0
+    ty = 0.0
     use = 0.0
     for side in range(2):
         sgn = 1.0 - 2.0 * side
@@ -76,8 +88,8 @@ def wheelset_forces(tab, y0, dy, yrel, psi, yd, psid, theta, m_roll, V, r0, mu, 
             f11 *= scale
             f22 *= scale
             f23 *= scale ** 1.5
-        xi_x = (r0 - r) / r0 - sgn * b * psid / V
-        xi_y = (yd / V - psi) / cg
+        xi_x = (r0 - r) / r0 - r * spind / V - sgn * b * psid / V
+        xi_y = ((yd + r * phid) / V - psi) / cg
         xi_sp = (psid * cg - sgn * V / r0 * sg) / V
         fx = -f11 * xi_x
         fl = -f22 * xi_y - f23 * xi_sp
@@ -92,11 +104,13 @@ def wheelset_forces(tab, y0, dy, yrel, psi, yd, psid, theta, m_roll, V, r0, mu, 
         ys = fl * cg - sgn * n * sg
         fy += ys
         mz -= sgn * b * fx
+        ty -= r * fx
         out[2 + side] = ys
         out[4 + side] = q
     out[0] = fy - theta * W
     out[1] = mz
     out[6] = use
+    out[7] = ty
     return True
 
 

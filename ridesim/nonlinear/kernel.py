@@ -47,6 +47,9 @@ OK, BEYOND_TABLE, NOT_CONVERGED = 0, 1, 2
 PER_WHEELSET = 5
 _FD = 1e-7      # forward-difference step of the wheel-rail Jacobian [m, rad, m/s, rad/s]
 _FD_MOMENT = 1.0   # ... and by the roll moment [N m] (the wheel loads are linear in it)
+#: The entries of wheelset_forces' output that act on the wheelset's coordinates: lateral force,
+#: yaw moment, spin moment.
+_OUT = (0, 1, 7)
 
 
 @njit(cache=True)
@@ -62,23 +65,28 @@ def roll_moment(j, d, v, u, ud, Pq, Pqd, Pu, Pud):
 
 
 @njit(cache=True)
-def _forces(d, v, u, ud, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W, n_exp, Ab, gap, kb,
-            Ad, mult, ks, c1, fbo, c2, xs, xds, dt, f, wr, el, xs_new, xds_new, jac_el):
+def _forces(d, v, u, ud, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W, n_exp, rr, Ab, gap,
+            kb, Ad, mult, ks, c1, fbo, c2, xs, xds, dt, initial, f, wr, el, xs_new, xds_new, jac_el):
     """The nonlinear forces f (added to the left side) at (d, v); False if a wheelset is beyond
-    the table. Fills ``wr`` (4, 7) with each wheelset's forces, ``el`` with the element forces and
-    ``jac_el`` with each element's stiffness dF/d(deflection)."""
+    the table. Fills ``wr`` (4, 8) with each wheelset's forces, ``el`` with the element forces and
+    ``jac_el`` with each element's stiffness dF/d(deflection). The yaw dampers' internal states
+    ``xs``, ``xds`` are those of the step's start: ``initial`` takes the force at them (the start of
+    a run), else the trapezoidal step from them to the deflection at (d, v)."""
     n = d.shape[0]
     for k in range(n):
         f[k] = 0.0
     for j in range(wsi.shape[0]):
-        iy, ip, uy, ut = wsi[j, 0], wsi[j, 1], wsi[j, 2], wsi[j, 3]
+        iy, ip, uy, ut, isp = wsi[j, 0], wsi[j, 1], wsi[j, 2], wsi[j, 3], wsi[j, 4]
         m_roll = roll_moment(j, d, v, u, ud, Pq, Pqd, Pu, Pud)
-        ok = wheelset_forces(tab, y0, dy, d[iy] - u[uy], d[ip], v[iy], v[ip], u[ut], m_roll, V, r0,
-                             mu, W, n_exp, wr[j])
+        spind = v[isp] if isp >= 0 else 0.0
+        ok = wheelset_forces(tab, y0, dy, d[iy] - u[uy], d[ip], v[iy], v[ip], spind, u[ut], m_roll,
+                             V, r0, mu, W, n_exp, rr, wr[j])
         if not ok:
             return False
         f[iy] -= wr[j, 0]
         f[ip] -= wr[j, 1]
+        if isp >= 0:
+            f[isp] -= wr[j, 7]
     nb = Ab.shape[0]
     for e in range(nb):
         s = 0.0
@@ -99,7 +107,11 @@ def _forces(d, v, u, ud, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W, n_exp
         s = 0.0
         for k in range(n):
             s += Ad[e, k] * d[k]
-        F, dF, x, xd = maxwell(s, xs[e], xds[e], ks[e], c1[e], fbo[e], c2[e], dt)
+        if initial:
+            # the state as it is: the spring's force at the damper's own displacement
+            F, dF, x, xd = ks[e] * (s - xs[e]), 0.0, xs[e], xds[e]
+        else:
+            F, dF, x, xd = maxwell(s, xs[e], xds[e], ks[e], c1[e], fbo[e], c2[e], dt)
         xs_new[e] = x
         xds_new[e] = xd
         el[nb + e] = mult[e] * F
@@ -111,15 +123,21 @@ def _forces(d, v, u, ud, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W, n_exp
 
 @njit(cache=True)
 def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W, n_exp,
-                    Ab, gap, kb, Ad, mult, ks, c1, fbo, c2, dt, etas, eta_dots, d0, acc, dis, ext,
-                    q_out, status):
+                    rr, Ab, gap, kb, Ad, mult, ks, c1, fbo, c2, dt, etas, eta_dots, d0, v0, xs0, xds0,
+                    rest, acc, dis, ext, q_out, status, d_end, v_end, xs_end, xds_end):
     """Step every run of a batch (see the module docstring).
 
-    ``etas``, ``eta_dots`` (r, m, nt); ``d0`` (r, n) the initial displacements (q' = 0); outputs
-    ``acc``, ``dis`` (r, p, nt), ``ext`` (r, 4 PER_WHEELSET + n_elements + 4 + k, nt): per
-    wheelset the shift relative to the track, Y_L, Y_R, Q_L, Q_R, then the element forces, then
-    each wheelset's creep-force use, then the further accelerations ``Ge`` (k, n) q''; ``q_out`` (r, n, nt) or (r, n, 0); ``status`` (r, 3): code, step
-    of a failure, most Newton iterations in a step.
+    ``wsi`` (4, 5): per wheelset its lateral and yaw coordinates, its alignment and cross-level
+    inputs and its spin coordinate (-1: the wheelset turns at V / r0); ``rr`` 1.0 to include the
+    roll rate in the lateral creepage. ``etas``, ``eta_dots`` (r, m, nt); the initial state of each
+    run: ``d0``, ``v0`` (r, n) displacements and velocities, ``xs0``, ``xds0`` (r, n_dampers) the
+    yaw dampers' internal displacements and velocities, unless ``rest`` is True: then the dampers
+    start at rest with the initial deflection taken up by the damper. Outputs ``acc``, ``dis``
+    (r, p, nt), ``ext`` (r, PER_WHEELSET * 4 + n_elements + 4 + k, nt): per wheelset the shift
+    relative to the track, Y_L, Y_R, Q_L, Q_R, then the element forces, then each wheelset's
+    creep-force use, then the further accelerations ``Ge`` (k, n) q''; ``q_out`` (r, n, nt) or
+    (r, n, 0); ``status`` (r, 3): code, step of a failure, most Newton iterations in a step; the
+    final state of each run in ``d_end``, ``v_end`` (r, n), ``xs_end``, ``xds_end`` (r, n_dampers).
     """
     n_runs, m, nt = etas.shape
     n = M.shape[0]
@@ -132,8 +150,9 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
     f = np.empty(n)
     f2 = np.empty(n)
     res = np.empty(n)
-    wr = np.empty((nw, 7))
-    wr2 = np.empty((nw, 7))
+    base_res = np.empty(n)
+    wr = np.empty((nw, 8))
+    wr2 = np.empty((nw, 8))
     el = np.empty(max(ne, 1))
     jac_el = np.empty(max(ne, 1))
     nd = Ad.shape[0]
@@ -141,9 +160,9 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
     xds = np.zeros(max(nd, 1))
     xs_new = np.zeros(max(nd, 1))
     xds_new = np.zeros(max(nd, 1))
-    Jd = np.zeros((nw, 2, 2))
-    Jv = np.zeros((nw, 2, 2))
-    Jm = np.zeros((nw, 2))
+    Jd = np.zeros((nw, 3, 2))
+    Jv = np.zeros((nw, 3, 3))
+    Jm = np.zeros((nw, 3))
     Mlu = M.copy()
     mpiv = np.empty(n, dtype=np.int64)
     lu_factor(Mlu, mpiv)
@@ -153,17 +172,19 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
     for r in range(n_runs):
         age = KEEP_STEPS   # steps since the Newton matrix was formed: form it at the first step
         d = d0[r].copy()
-        v = np.zeros(n)
+        v = v0[r].copy()
         a = np.zeros(n)
         for e in range(nd):
-            xs[e] = 0.0
-            xds[e] = 0.0
-        # damper internal states at rest with the initial deflection taken up by the damper
-        for e in range(nd):
-            s = 0.0
-            for k in range(n):
-                s += Ad[e, k] * d[k]
-            xs[e] = s
+            if rest:
+                # at rest, the initial deflection taken up by the damper
+                s = 0.0
+                for k in range(n):
+                    s += Ad[e, k] * d[k]
+                xs[e] = s
+                xds[e] = 0.0
+            else:
+                xs[e] = xs0[r, e]
+                xds[e] = xds0[r, e]
         most = 0
         for step in range(nt):
             u = etas[r, :, step]
@@ -174,6 +195,15 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
                     dp[i] = d[i] + dt * v[i] + dt * dt * (0.5 - beta) * a[i]
                     vp[i] = v[i] + dt * (1.0 - gamma) * a[i]
                     an[i] = a[i]
+                # the linear residual's part that does not change within the step:
+                # M an + C vn + K dn - inputs = S0 an + (C vp + K dp - Kin u - Cin ud)
+                for i in range(n):
+                    s = 0.0
+                    for k in range(n):
+                        s += C[i, k] * vp[k] + K[i, k] * dp[k]
+                    for k in range(m):
+                        s -= Kin[i, k] * u[k] + Cin[i, k] * ud[k]
+                    base_res[i] = s
                 fresh = age >= KEEP_STEPS
                 it = 0
                 prev = np.inf
@@ -182,36 +212,38 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
                         dn[i] = dp[i] + beta * dt * dt * an[i]
                         vn[i] = vp[i] + gamma * dt * an[i]
                     ok = _forces(dn, vn, u, ud, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W,
-                                 n_exp, Ab, gap, kb, Ad, mult, ks, c1, fbo, c2, xs, xds, dt, f, wr,
-                                 el, xs_new, xds_new, jac_el)
+                                 n_exp, rr, Ab, gap, kb, Ad, mult, ks, c1, fbo, c2, xs, xds, dt,
+                                 False, f, wr, el, xs_new, xds_new, jac_el)
                     if not ok:
                         status[r, 0] = BEYOND_TABLE
                         status[r, 1] = step
                         break
                     for i in range(n):
-                        s = f[i]
+                        s = f[i] + base_res[i]
                         for k in range(n):
-                            s += M[i, k] * an[k] + C[i, k] * vn[k] + K[i, k] * dn[k]
-                        for k in range(m):
-                            s -= Kin[i, k] * u[k] + Cin[i, k] * ud[k]
+                            s += S0[i, k] * an[k]
                         res[i] = -s
                     if fresh:
                         _jacobian(dn, vn, u, ud, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W,
-                                  n_exp, wr, wr2, Jd, Jv, Jm)
+                                  n_exp, rr, wr, wr2, Jd, Jv, Jm)
                         for i in range(n):
                             for k in range(n):
                                 S[i, k] = S0[i, k]
                         for j in range(nw):
-                            iy, ip = wsi[j, 0], wsi[j, 1]
-                            for a1 in range(2):   # through the wheel loads' roll moment
-                                row = iy if a1 == 0 else ip
+                            for a1 in range(3):
+                                row = wsi[j, 0] if a1 == 0 else (wsi[j, 1] if a1 == 1 else wsi[j, 4])
+                                if row < 0:
+                                    continue
+                                # through the wheel loads' roll moment
                                 for k in range(n):
                                     S[row, k] += Jm[j, a1] * (beta * dt * dt * Pq[j, k] + gamma * dt * Pqd[j, k])
-                            for a1 in range(2):
-                                for b1 in range(2):
-                                    ia = iy if a1 == 0 else ip
-                                    ib = iy if b1 == 0 else ip
-                                    S[ia, ib] += gamma * dt * Jv[j, a1, b1] + beta * dt * dt * Jd[j, a1, b1]
+                                for b1 in range(3):
+                                    col = wsi[j, 0] if b1 == 0 else (wsi[j, 1] if b1 == 1 else wsi[j, 4])
+                                    if col < 0:
+                                        continue
+                                    S[row, col] += gamma * dt * Jv[j, a1, b1]
+                                    if b1 < 2:
+                                        S[row, col] += beta * dt * dt * Jd[j, a1, b1]
                         for e in range(Ab.shape[0]):
                             if jac_el[e] != 0.0:
                                 for i in range(n):
@@ -258,8 +290,8 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
             else:
                 # the initial state's forces, and the initial acceleration from them
                 ok = _forces(d, v, u, ud, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W, n_exp,
-                             Ab, gap, kb, Ad, mult, ks, c1, fbo, c2, xs, xds, dt, f2, wr, el,
-                             xs_new, xds_new, jac_el)
+                             rr, Ab, gap, kb, Ad, mult, ks, c1, fbo, c2, xs, xds, dt, True, f2, wr,
+                             el, xs_new, xds_new, jac_el)
                 if not ok:
                     status[r, 0] = BEYOND_TABLE
                     status[r, 1] = step
@@ -267,7 +299,7 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
                 for i in range(n):
                     s = -f2[i]
                     for k in range(n):
-                        s -= K[i, k] * d[k]
+                        s -= K[i, k] * d[k] + C[i, k] * v[k]
                     for k in range(m):
                         s += Kin[i, k] * u[k] + Cin[i, k] * ud[k]
                     res[i] = s
@@ -296,42 +328,58 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
                 for k in range(n):
                     q_out[r, k, step] = d[k]
         status[r, 2] = most
+        for k in range(n):
+            d_end[r, k] = d[k]
+            v_end[r, k] = v[k]
+        for e in range(nd):
+            xs_end[r, e] = xs[e]
+            xds_end[r, e] = xds[e]
 
 
 @njit(cache=True)
-def _jacobian(d, v, u, ud, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W, n_exp, wr, wr2, Jd, Jv,
-              Jm):
-    """Forward differences of each wheelset's (lateral force, yaw moment) by its lateral, yaw
-    and their rates (the left-side force is minus these: Jd, Jv are d(-F)/dq, d(-F)/dq'), and by
-    the primary's roll moment on it (Jm, through the wheel loads; the moment is linear in q, q')."""
+def _jacobian(d, v, u, ud, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W, n_exp, rr, wr, wr2, Jd,
+              Jv, Jm):
+    """Forward differences of each wheelset's (lateral force, yaw moment, spin moment) by its
+    lateral, yaw (Jd) and their rates and its spin rate (Jv) (the left-side force is minus these:
+    Jd, Jv are d(-F)/dq, d(-F)/dq'), and by the primary's roll moment on it (Jm, through the wheel
+    loads; the moment is linear in q, q')."""
     for j in range(wsi.shape[0]):
-        iy, ip, uy, ut = wsi[j, 0], wsi[j, 1], wsi[j, 2], wsi[j, 3]
+        iy, ip, uy, ut, isp = wsi[j, 0], wsi[j, 1], wsi[j, 2], wsi[j, 3], wsi[j, 4]
         m_roll = roll_moment(j, d, v, u, ud, Pq, Pqd, Pu, Pud)
         y, psi, yd, psid = d[iy] - u[uy], d[ip], v[iy], v[ip]
+        spind = v[isp] if isp >= 0 else 0.0
         base = wr[j]
-        wheelset_forces(tab, y0, dy, y, psi, yd, psid, u[ut], m_roll + _FD_MOMENT, V, r0, mu, W,
-                        n_exp, wr2[j])
-        for a1 in range(2):
-            Jm[j, a1] = -(wr2[j, a1] - base[a1]) / _FD_MOMENT
-        for c in range(4):
-            y1, p1, yd1, pd1 = y, psi, yd, psid
+        wheelset_forces(tab, y0, dy, y, psi, yd, psid, spind, u[ut], m_roll + _FD_MOMENT, V, r0, mu,
+                        W, n_exp, rr, wr2[j])
+        for a1 in range(3):
+            Jm[j, a1] = -(wr2[j, _OUT[a1]] - base[_OUT[a1]]) / _FD_MOMENT
+        for c in range(5):
+            if c == 4 and isp < 0:
+                for a1 in range(3):
+                    Jv[j, a1, 2] = 0.0
+                continue
+            y1, p1, yd1, pd1, sd1 = y, psi, yd, psid, spind
             if c == 0:
                 y1 += _FD
             elif c == 1:
                 p1 += _FD
             elif c == 2:
                 yd1 += _FD
-            else:
+            elif c == 3:
                 pd1 += _FD
-            ok = wheelset_forces(tab, y0, dy, y1, p1, yd1, pd1, u[ut], m_roll, V, r0, mu, W, n_exp, wr2[j])
+            else:
+                sd1 += _FD
+            ok = wheelset_forces(tab, y0, dy, y1, p1, yd1, pd1, sd1, u[ut], m_roll, V, r0, mu, W,
+                                 n_exp, rr, wr2[j])
             if not ok:   # at the table's end: difference backwards
                 y1 -= 2.0 * _FD if c == 0 else 0.0
-                wheelset_forces(tab, y0, dy, y1, p1, yd1, pd1, u[ut], m_roll, V, r0, mu, W, n_exp, wr2[j])
+                wheelset_forces(tab, y0, dy, y1, p1, yd1, pd1, sd1, u[ut], m_roll, V, r0, mu, W,
+                                n_exp, rr, wr2[j])
                 sign = -1.0 if c == 0 else 1.0
             else:
                 sign = 1.0
-            for a1 in range(2):
-                dval = -sign * (wr2[j, a1] - base[a1]) / _FD
+            for a1 in range(3):
+                dval = -sign * (wr2[j, _OUT[a1]] - base[_OUT[a1]]) / _FD
                 if c < 2:
                     Jd[j, a1, c] = dval
                 else:

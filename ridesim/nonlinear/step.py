@@ -29,6 +29,8 @@ class NonlinearResponse:
     q: np.ndarray | None            #: (r, n, nt) when kept
     extra: dict = field(default_factory=dict)   #: name -> dict(data=(r, k, nt), units, description)
     iterations: np.ndarray | None = None        #: (r,) most Newton iterations in a step
+    final: list = field(default_factory=list)   #: each run's last state (CoachState)
+    spin: np.ndarray | None = None              #: (r, 4, nt) wheelset rotation perturbations [rad], kept with q
 
 
 def history_layout(coach) -> list[tuple[str, slice, str, str]]:
@@ -51,12 +53,104 @@ def history_layout(coach) -> list[tuple[str, slice, str, str]]:
     return out
 
 
+@dataclass(frozen=True)
+class CoachState:
+    """The state of one nonlinear run at one instant: what a run needs to go on from it.
+
+    ``q``, ``qd``: the coordinates and their rates, the suspension's (``coach.dof_labels``) then,
+    for a coach with wheelset spin, each wheelset's rotation perturbation beta [rad] (the wheelset
+    turns at V / r0 + beta'); ``damper_x``, ``damper_xd``: the yaw dampers' internal
+    displacements [m] and velocities [m/s] (empty without Maxwell dampers). A state taken at one
+    speed may start a run at another (continuation: :mod:`ridesim.nonlinear.bifurcation`)."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    damper_x: np.ndarray
+    damper_xd: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {k: getattr(self, k).tolist() for k in ("q", "qd", "damper_x", "damper_xd")}
+
+
+def kernel_arrays(coach) -> dict:
+    """The matrices the kernel steps: the suspension's, with one rotation coordinate per wheelset
+    appended when ``coach.spin_inertia`` > 0 (its polar moment of inertia on the diagonal of M; no
+    spring, damper or input acts on it: only the longitudinal creep forces' moment about the axle),
+    and each wheelset's indices (lateral, yaw, alignment input, cross-level input, spin or -1)."""
+    sys = coach.system
+    n, m = sys.n_dof, len(sys.input_labels)
+    nw = coach.wsi.shape[0]
+    ns = nw if coach.spin_inertia > 0.0 else 0
+    N = n + ns
+
+    def pad(A, rows, cols):
+        out = np.zeros((rows, cols))
+        out[:A.shape[0], :A.shape[1]] = A
+        return out
+
+    M = pad(sys.M, N, N)
+    M[n:, n:] = np.eye(ns) * coach.spin_inertia
+    wsi = np.full((nw, 5), -1, dtype=np.int64)
+    wsi[:, :4] = coach.wsi
+    if ns:
+        wsi[:, 4] = n + np.arange(nw)
+    Ab, gap, kb = coach.bump
+    Ad = coach.dampers[0]
+    c = np.ascontiguousarray
+    return dict(M=c(M), C=c(pad(sys.C, N, N)), K=c(pad(sys.K, N, N)), Kin=c(pad(sys.Kin, N, m)),
+                Cin=c(pad(sys.Cin, N, m)), wsi=wsi, probes=tuple(c(pad(p, p.shape[0], N)) if k < 2 else c(p)
+                                                          for k, p in enumerate(coach.probes)),
+                Ab=c(pad(Ab, Ab.shape[0], N)), Ad=c(pad(Ad, Ad.shape[0], N)),
+                frame_acc=c(pad(coach.frame_acc, coach.frame_acc.shape[0], N)), n=n, n_kernel=N)
+
+
+def _initial(coach, etas, initial, n, N, nd):
+    """(d0, v0, xs0, xds0, rest) of the kernel from ``initial`` (step_coach's docstring)."""
+    r = etas.shape[0]
+    d0, v0 = np.zeros((r, N)), np.zeros((r, N))
+    xs0, xds0 = np.zeros((r, max(nd, 1))), np.zeros((r, max(nd, 1)))
+    if initial is None:
+        try:
+            lu = scipy.linalg.lu_factor(coach.linear.K, check_finite=False)
+        except (np.linalg.LinAlgError, ValueError):
+            raise InputError("the linear twin's stiffness is singular: no static start") from None
+        # one run at a time, each with the same operations: a run's bits do not depend on its batch
+        for i in range(r):
+            d0[i, :n] = scipy.linalg.lu_solve(lu, coach.linear.Kin @ etas[i, :, 0], check_finite=False)
+        return d0, v0, xs0, xds0, True
+    states = [initial] * r if isinstance(initial, CoachState) else initial
+    if isinstance(states, (list, tuple)) and states and all(isinstance(x, CoachState) for x in states):
+        if len(states) != r:
+            raise InputError(f"give one initial state per run: {len(states)} states for {r} runs")
+        for i, st in enumerate(states):
+            q, qd = np.asarray(st.q, dtype=float), np.asarray(st.qd, dtype=float)
+            x, xd = np.asarray(st.damper_x, dtype=float), np.asarray(st.damper_xd, dtype=float)
+            if q.shape not in ((n,), (N,)) or qd.shape != q.shape or x.shape != (nd,) or xd.shape != (nd,):
+                raise InputError(f"an initial state must have {N} coordinates and rates ({n} without "
+                                 f"spin) and {nd} damper values, got {q.shape}, {qd.shape}, {x.shape}")
+            vals = np.concatenate([q, qd, x, xd])
+            if not np.all(np.isfinite(vals)):
+                raise InputError("the initial state holds a value that is not finite")
+            d0[i, :q.size], v0[i, :q.size] = q, qd   # a state without spin starts it at V / r0
+            xs0[i, :nd], xds0[i, :nd] = x, xd
+        return d0, v0, xs0, xds0, False
+    if np.shape(initial) not in ((n,), (r, n)):
+        raise InputError(f"initial displacements must be ({n},) or ({r}, {n}), got {np.shape(initial)}")
+    d0[:, :n] = np.broadcast_to(np.asarray(initial, dtype=float), (r, n))
+    if not np.all(np.isfinite(d0)):
+        raise InputError("the initial displacements hold a value that is not finite")
+    return d0, v0, xs0, xds0, True
+
+
 def step_coach(coach, etas, eta_dots, dt: float, outputs, keep_states: bool = False,
                initial=None) -> NonlinearResponse:
     """Step ``coach`` (:class:`~ridesim.nonlinear.coach.NonlinearCoach`) on the inputs ``etas``,
     ``eta_dots`` (r, m, nt) from the static equilibrium of its linear twin on the track at t = 0,
     or, with ``initial`` ((n,) or (r, n) [m, rad]), from those displacements at rest (a free
-    response from a disturbance).
+    response from a disturbance), or from a :class:`CoachState` (one for every run, or a list of
+    one per run: a run going on from where another ended, such as ``response.final[i]``).
+
+    The response's ``final`` holds each run's last state (a :class:`CoachState`).
 
     Raises :class:`~ridesim.errors.InputError` when a wheelset leaves the wheel-rail table (flange
     climbing with a table from profiles) or a step does not converge (naming the time and what to
@@ -70,41 +164,38 @@ def step_coach(coach, etas, eta_dots, dt: float, outputs, keep_states: bool = Fa
         raise InputError(f"inputs must be (runs, {m}, samples), got {etas.shape} and {eta_dots.shape}")
     if not (np.all(np.isfinite(etas)) and np.all(np.isfinite(eta_dots))):
         raise InputError("the track inputs hold a value that is not finite")
-    G = np.ascontiguousarray(outputs, dtype=float)
     r, _, nt = etas.shape
     from ..integrate import check_step
 
     check_step(coach.linear, dt)   # the linear twin's modes resolved, as a linear run's
-    if initial is not None and np.shape(initial) not in ((n,), (r, n)):
-        raise InputError(f"initial displacements must be ({n},) or ({r}, {n}), got {np.shape(initial)}")
-    if initial is not None:
-        d0 = np.broadcast_to(np.asarray(initial, dtype=float), (r, n)).copy()
-        if not np.all(np.isfinite(d0)):
-            raise InputError("the initial displacements hold a value that is not finite")
-    else:
-        try:
-            lu = scipy.linalg.lu_factor(coach.linear.K, check_finite=False)
-        except (np.linalg.LinAlgError, ValueError):
-            raise InputError("the linear twin's stiffness is singular: no static start") from None
-        # one run at a time, each with the same operations: a run's bits do not depend on its batch
-        d0 = np.array([scipy.linalg.lu_solve(lu, coach.linear.Kin @ etas[i, :, 0], check_finite=False)
-                       for i in range(r)])
+    ka = kernel_arrays(coach)
+    N = ka["n_kernel"]
+    if np.ndim(outputs) != 2 or np.shape(outputs)[1] not in (n, N):
+        raise InputError(f"outputs must be (p, {n}) (or (p, {N}) with the spin coordinates), got "
+                         f"{np.shape(outputs)}")
+    G = np.zeros((np.shape(outputs)[0], N))
+    G[:, :np.shape(outputs)[1]] = outputs
+    Ab, gap, kb = coach.bump
+    _, mult, ks, c1, fbo, c2 = coach.dampers
+    nd = ka["Ad"].shape[0]
+    d0, v0, xs0, xds0, rest = _initial(coach, etas, initial, n, N, nd)
     ne = len(coach.element_names)
     nw = coach.wsi.shape[0]
     ext = np.zeros((r, PER_WHEELSET * nw + ne + nw + coach.frame_acc.shape[0], nt))
     acc = np.zeros((r, G.shape[0], nt))
     dis = np.zeros_like(acc)
-    q = np.zeros((r, n, nt if keep_states else 0))
+    q = np.zeros((r, N, nt if keep_states else 0))
     status = np.zeros((r, 3), dtype=np.int64)
+    d_end, v_end = np.zeros((r, N)), np.zeros((r, N))
+    xs_end, xds_end = np.zeros((r, max(nd, 1))), np.zeros((r, max(nd, 1)))
     t = coach.table
-    Ab, gap, kb = coach.bump
-    Ad, mult, ks, c1, fbo, c2 = coach.dampers
     c = np.ascontiguousarray
-    kernel.nonlinear_batch(c(sys.M), c(sys.C), c(sys.K), c(sys.Kin), c(sys.Cin), G, c(coach.frame_acc),
-                           coach.wsi, *coach.probes, c(t.data), float(t.y[0]), t.step, coach.speed,
+    kernel.nonlinear_batch(ka["M"], ka["C"], ka["K"], ka["Kin"], ka["Cin"], c(G), ka["frame_acc"],
+                           ka["wsi"], *ka["probes"], c(t.data), float(t.y[0]), t.step, coach.speed,
                            t.rolling_radius, coach.friction, coach.wheelset_load, coach.load_exponent,
-                           c(Ab), c(gap), c(kb), c(Ad), c(mult), c(ks), c(c1), c(fbo), c(c2), float(dt),
-                           etas, eta_dots, c(d0), acc, dis, ext, q, status)
+                           1.0 if coach.roll_rate else 0.0, c(ka["Ab"]), c(gap), c(kb), ka["Ad"],
+                           c(mult), c(ks), c(c1), c(fbo), c(c2), float(dt), etas, eta_dots, d0, v0,
+                           xs0, xds0, rest, acc, dis, ext, q, status, d_end, v_end, xs_end, xds_end)
     for i in range(r):
         code, at = int(status[i, 0]), int(status[i, 1])
         when = f"{at * dt:.4g} s into the run (settling included)"
@@ -120,5 +211,8 @@ def step_coach(coach, etas, eta_dots, dt: float, outputs, keep_states: bool = Fa
                              "changes")
     extra = {name: dict(data=ext[:, rows, :], units=units, description=desc)
              for name, rows, units, desc in history_layout(coach)}
-    return NonlinearResponse(acc=acc, disp=dis, q=q if keep_states else None, extra=extra,
-                             iterations=status[:, 2].copy())
+    final = [CoachState(q=d_end[i].copy(), qd=v_end[i].copy(), damper_x=xs_end[i, :nd].copy(),
+                        damper_xd=xds_end[i, :nd].copy()) for i in range(r)]
+    return NonlinearResponse(acc=acc, disp=dis, q=q[:, :n, :] if keep_states else None, extra=extra,
+                             iterations=status[:, 2].copy(), final=final,
+                             spin=q[:, n:, :] if keep_states else None)

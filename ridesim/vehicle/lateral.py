@@ -16,7 +16,10 @@ add what only the lateral model needs:
 ``[lateral.bogies]``
     ``roll_inertia``, ``yaw_inertia`` [kg m^2] of a bogie frame; ``cog_height`` [m] above the rail.
 ``[lateral.wheelsets]``
-    ``yaw_inertia`` [kg m^2]; ``mass`` [kg] (default ``[wheelsets] mass``).
+    ``yaw_inertia`` [kg m^2]; ``mass`` [kg] (default ``[wheelsets] mass``); ``spin_inertia``
+    [kg m^2], the polar moment of inertia about the axle (optional: only the nonlinear coach, whose
+    wheelsets have their spin freedom, uses it; default
+    ``ridesim.nonlinear.coach.DEFAULT_SPIN_INERTIA``).
 ``[lateral.primary]`` (per axlebox, two per axle)
     ``lateral_stiffness``, ``longitudinal_stiffness`` [N/m]; ``lateral_damping``,
     ``longitudinal_damping`` [N s/m] (default 0); ``semi_spacing`` [m], half the lateral distance
@@ -79,6 +82,7 @@ _SCHEMA = {
     "wheelsets": {
         "mass": (_NUM, False, "kg", (100.0, 1e4)),
         "yaw_inertia": (_NUM, True, "kg m^2", (10.0, 1e4)),
+        "spin_inertia": (_NUM, False, "kg m^2", (5.0, 2e3)),
     },
     "primary": {
         "lateral_stiffness": (_NUM, True, "N/m", (1e4, 1e9)),
@@ -150,6 +154,9 @@ class LateralParameters:
     contact_given: dict | None = None
     #: the [lateral.nonlinear] keys given (bump stop, yaw-damper series stiffness and blow-off)
     nonlinear: dict | None = None
+    #: a wheelset's polar moment of inertia [kg m^2] as given, or None (the nonlinear coach's
+    #: default, ridesim.nonlinear.coach.DEFAULT_SPIN_INERTIA)
+    wheelset_spin_inertia: float | None = None
 
 
 _PROFILE_KEYS = ("wheel", "wheel_right", "rail", "inclination", "gauge", "flange_back", "amplitude")
@@ -215,6 +222,7 @@ def lateral_from_dict(data, wheelset_mass: float | None, payload_mass: float, er
         wheelset_mass=mass, wheelset_yaw_inertia=t["wheelsets"]["yaw_inertia"],
         primary=prim, secondary=sec,
         contact=contact, contact_profiles=profiles, contact_given=given, nonlinear=nl,
+        wheelset_spin_inertia=t["wheelsets"].get("spin_inertia"),
     )
 
 
