@@ -173,6 +173,9 @@ def profile_options(p, what: str = "the file's conicity"):
     p.add_argument("--rail", metavar="NAME|FILE", help="rail profile (60E1, a file), as --wheel")
     p.add_argument("--inclination", metavar="1:N", help="rail inclination, as --wheel (e.g. 1:20)")
     p.add_argument("--gauge", type=float, metavar="MM", help="track gauge [mm], as --wheel")
+    p.add_argument("--flange-back", type=float, metavar="MM",
+                   help="distance between the wheels' flange backs [mm], as --wheel (the vehicle "
+                        "file's, else 1360; e.g. 1360 with --gauge 1435 on a broad-gauge preset)")
 
 
 def profile_overrides(args) -> dict:
@@ -182,6 +185,12 @@ def profile_overrides(args) -> dict:
         if not (math.isfinite(args.gauge) and 900.0 <= args.gauge <= 1800.0):
             raise InputError(f"--gauge {args.gauge:g}: give the track gauge in mm, 900 to 1800")
         out["gauge"] = args.gauge * 1e-3
+    fb = getattr(args, "flange_back", None)
+    if fb is not None:
+        if not (math.isfinite(fb) and 850.0 <= fb <= 1750.0):
+            raise InputError(f"--flange-back {fb:g}: give the distance between the flange backs in "
+                             "mm, 850 to 1750 (1360 on standard gauge, 1600 on Indian broad gauge)")
+        out["flange_back"] = fb * 1e-3
     return {k: v for k, v in out.items() if v is not None}
 
 
