@@ -176,6 +176,11 @@ def profile_options(p, what: str = "the file's conicity"):
     p.add_argument("--flange-back", type=float, metavar="MM",
                    help="distance between the wheels' flange backs [mm], as --wheel (the vehicle "
                         "file's, else 1360; e.g. 1360 with --gauge 1435 on a broad-gauge preset)")
+    p.add_argument("--contact-table", metavar="FILE",
+                   help="take the contact from a contact table instead: ridesim's CSV (`ridesim "
+                        "contact --out`) or DYTSI's RSGEO format, told apart by the content "
+                        "(docs/contact-geometry.md); excludes --wheel/--rail/--inclination/--gauge/"
+                        "--flange-back/--conicity")
 
 
 def profile_overrides(args) -> dict:
@@ -191,6 +196,15 @@ def profile_overrides(args) -> dict:
             raise InputError(f"--flange-back {fb:g}: give the distance between the flange backs in "
                              "mm, 850 to 1750 (1360 on standard gauge, 1600 on Indian broad gauge)")
         out["flange_back"] = fb * 1e-3
+    table = getattr(args, "contact_table", None)
+    if table is not None:
+        given = sorted(k for k, v in out.items() if v is not None)
+        if given:
+            raise InputError(f"--contact-table {table} and --{given[0].replace('_', '-')} exclude each "
+                             "other: the contact comes from a table or from profiles, not both")
+        from ..contact.tablefile import table_identity
+
+        return dict(table_identity(table))
     return {k: v for k, v in out.items() if v is not None}
 
 

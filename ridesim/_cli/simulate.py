@@ -143,6 +143,9 @@ def run(args) -> int:
     if contact and "lateral" not in directions:
         raise InputError(f"--{contact[0][0]}: a contact from profiles is for the lateral runs, and "
                          f"this sweep has none (--direction {direction})")
+    own_tables = {}
+    if "lateral" in directions and not contact:
+        own_tables = _own_tables(args.vehicle, loads)   # a vehicle file's table: its hash in the key
     n_runs = len(speeds) * args.realisations * len(loads) * len(directions)
     if n_runs > _checks.MAX_RUNS:
         raise InputError(f"the sweep has {n_runs} runs ({len(speeds)} speeds x {args.realisations} "
@@ -177,7 +180,8 @@ def run(args) -> int:
                                          methods=methods, equipment=args.equipment,
                                          keep_states=store_level == "all", direction=d,
                                          realisation=args.realisation,
-                                         contact=contact if d == "lateral" else (),
+                                         contact=(tuple(sorted(contact + own_tables.get(load, ())))
+                                                  if d == "lateral" else ()),
                                          contact_model=args.contact if d == "lateral" else "linear",
                                          friction=args.friction if d == "lateral" else None))
     if shortened:
@@ -301,6 +305,27 @@ def _print_timings(times, write: float, wall: float, out: str):
     print(f"timings: {times.runs} runs, {times.run_steps} run-steps; compute [s]: {stages} "
           f"(total {times.total():.2f}; kernel {rate:.3g} run-steps/s); write {write:.2f} s; "
           f"wall {wall:.2f} s; file {size / 1e6:.1f} MB", file=sys.stderr)
+
+
+def _own_tables(vehicle, loads) -> dict:
+    """Per load case, (("table_sha256", hash),) when the vehicle's [lateral.contact] comes from a
+    contact table file: the table's content is then part of what defines each lateral run (its
+    key), so that --resume never mixes runs on different tables. {} where there is none (the
+    keys of every other run stay as they were)."""
+    from ..errors import RidesimError
+    from ..run import resolve_load_case
+    from ..vehicle import load_vehicle
+
+    out = {}
+    for load in loads:
+        try:
+            v = load_vehicle(resolve_load_case(vehicle, load))
+        except RidesimError:
+            continue   # reported, with its own message, by the checks of the runs
+        own = getattr(v.lateral, "contact_table", None) if v.lateral is not None else None
+        if own is not None:
+            out[load] = (("table_sha256", own[1]),)
+    return out
 
 
 def _no_lateral_run(vehicle, load, track) -> str:

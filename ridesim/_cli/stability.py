@@ -107,12 +107,15 @@ def run(args) -> int:
     for _, v in vehicles:
         require_lateral(v)
     profiles = profile_overrides(args)
+    explicit = any(a == "--conicity" or a.startswith("--conicity=") for a in getattr(args, "_argv", []))
+    if "table" in profiles and explicit:
+        raise InputError(f"--contact-table {args.contact_table} and --conicity exclude each other: "
+                         "the table gives its own equivalent conicity")
     if profiles:
         from ..contact.linearise import with_profiles
 
         vehicles = [(load, with_profiles(v, **profiles)) for load, v in vehicles]
-        # the conicity the profiles give, unless --conicity was given explicitly
-        explicit = any(a == "--conicity" or a.startswith("--conicity=") for a in getattr(args, "_argv", []))
+        # the conicity the profiles (or the table) give, unless --conicity was given explicitly
         conicities = (_conicities(args.conicity) if explicit
                       else [vehicles[0][1].lateral.contact.conicity])
     else:

@@ -71,6 +71,9 @@ def run(args) -> int:
         raise InputError("--load both: --nonlinear takes one load case (tare or loaded)")
     profiles = profile_overrides(args)
     conicity = _conicity(args.conicity) if _given(args, "--conicity") else None
+    if conicity is not None and "table" in profiles:
+        raise InputError(f"--contact-table {args.contact_table} and --conicity exclude each other: "
+                         "the table gives its own equivalent conicity")
     speeds_kmh = sorted(set(_speeds(args.speeds))) if _given(args, "--speeds") else None
     if speeds_kmh is not None and (len(speeds_kmh) < 2 or len(speeds_kmh) > MAX_SPEEDS
                                    or speeds_kmh[-1] > MAX_KMH):

@@ -52,7 +52,7 @@ class Linearisation:
     contact_angle_parameter: float
     roll_coefficient: float
     creep: dict | None          #: Kalker's coefficients per wheel (left, right, mean), or None
-    geometry: ContactGeometry
+    geometry: ContactGeometry | None   #: the geometry linearised (None: a table without one)
 
     def contact(self, f11: float | None = None, f22: float | None = None,
                 gravitational: bool = True, source: str = "") -> Contact:
@@ -89,27 +89,93 @@ def linearise(wheelset, amplitude: float = AMPLITUDE_3MM, wheel_load: float | No
                          f"{0.5 * span * 1e3:g} mm")
     n = int(round(2 * span / STEP))
     y = np.linspace(-span, span, n + 1)
-    g = contact_geometry(wheelset, y)
-    lam = float(equivalent_conicity(g.y, g.delta_r, [amplitude])[0])
-    i0 = int(np.argmin(np.abs(y)))
-    b0 = g.semi_contact_distance
-    r0 = 0.5 * float(np.interp(0.0, y, g.left["r"]) + np.interp(0.0, y, g.right["r"]))
-    near = np.abs(y) <= amplitude
-    eps = 0.5 * b0 * _slope(y[near], (g.left["gamma"] - g.right["gamma"])[near])
-    sigma = b0 * _slope(y[near], g.roll[near])
+    return linearise_geometry(contact_geometry(wheelset, y), amplitude, wheel_load)
+
+
+def linearise_geometry(g: ContactGeometry, amplitude: float = AMPLITUDE_3MM,
+                       wheel_load: float | None = None) -> Linearisation:
+    """Linearise a contact geometry (from profiles, or read from a contact table,
+    :mod:`ridesim.contact.tablefile`) over its shifts; Hertz and Kalker at y = 0 under
+    ``wheel_load`` [N] from the profile curvatures there (None: no creep coefficients)."""
     creep = None
     if wheel_load is not None:
         if not (math.isfinite(wheel_load) and wheel_load > 0.0):
             raise InputError(f"wheel load {wheel_load!r} N must be finite and > 0")
+        i0 = int(np.argmin(np.abs(g.y)))
         creep = {}
         for side, d in (("left", g.left), ("right", g.right)):
             h = wheel_rail_contact(wheel_load, float(d["r"][i0]), float(d["gamma"][i0]),
                                    float(d["kappa_wheel"][i0]), float(d["kappa_rail"][i0]))
             creep[side] = {k: float(v) for k, v in creep_coefficients(h).items()}
         creep["mean"] = {k: 0.5 * (creep["left"][k] + creep["right"][k]) for k in creep["left"]}
+    r0 = 0.5 * float(np.interp(0.0, g.y, g.left["r"]) + np.interp(0.0, g.y, g.right["r"]))
+    return linearise_arrays(g.y, g.left["r"], g.right["r"], g.left["gamma"], g.right["gamma"],
+                            g.roll, g.semi_contact_distance, r0, amplitude, creep, geometry=g)
+
+
+def linearise_arrays(y, r_left, r_right, gamma_left, gamma_right, roll, b0: float, r0: float,
+                     amplitude: float = AMPLITUDE_3MM, creep: dict | None = None,
+                     geometry=None) -> Linearisation:
+    """The linearisation of contact quantities tabulated against the shift ``y`` [m] (increasing):
+    EN 15302's equivalent conicity at ``amplitude`` from Delta r = r_left - r_right (integration
+    method), and epsilon, sigma as least-squares slopes over |y| <= ``amplitude`` (module
+    docstring); ``b0``, ``r0`` [m] at y = 0 and Kalker's ``creep`` (per wheel and mean) as given."""
+    y = np.asarray(y, dtype=float)
+    if not (math.isfinite(amplitude) and amplitude > 0.0):
+        raise InputError(f"amplitude {amplitude!r} m must be finite and > 0")
+    if not (y[0] <= -amplitude and y[-1] >= amplitude):
+        raise InputError(f"the shifts {y[0] * 1e3:g} to {y[-1] * 1e3:g} mm do not cover "
+                         f"+-{amplitude * 1e3:g} mm, the amplitude of the equivalent conicity")
+    lam = float(equivalent_conicity(y, np.asarray(r_left) - np.asarray(r_right), [amplitude])[0])
+    near = np.abs(y) <= amplitude
+    eps = 0.5 * b0 * _slope(y[near], (np.asarray(gamma_left) - np.asarray(gamma_right))[near])
+    sigma = b0 * _slope(y[near], np.asarray(roll)[near])
     return Linearisation(conicity=lam, amplitude=amplitude, rolling_radius=r0,
                          semi_contact_distance=b0, contact_angle_parameter=eps, roll_coefficient=sigma,
-                         creep=creep, geometry=g)
+                         creep=creep, geometry=geometry)
+
+
+def linearise_table(table, amplitude: float = AMPLITUDE_3MM,
+                    wheel_load: float | None = None) -> Linearisation:
+    """Linearise a contact table read from a file (:func:`ridesim.contact.tablefile.read_contact_table`)
+    as the geometry of profiles is: ridesim's CSV through :func:`linearise_geometry` (Hertz at
+    ``wheel_load`` from its curvatures); an RSGEO table through :func:`linearise_arrays` with its
+    own Kalker coefficients at y = 0, scaled from its normal force to ``wheel_load`` [N] by
+    Hertz's (N / n_ref)^(2/3)."""
+    try:
+        if table.creep is None:
+            return linearise_geometry(table.geometry, amplitude, wheel_load)
+        g = table.geometry
+        i0 = int(np.argmin(np.abs(g.y)))
+        creep = None
+        if wheel_load is not None:
+            creep = {}
+            for side in ("left", "right"):
+                c = table.creep[side]
+                scale = (wheel_load / float(c["n_ref"][i0])) ** (2.0 / 3.0)
+                creep[side] = {"f11": float(c["f11"][i0]) * scale, "f22": float(c["f22"][i0]) * scale,
+                               "f23": float(c["f23"][i0]) * scale ** 1.5}
+            creep["mean"] = {k: 0.5 * (creep["left"][k] + creep["right"][k]) for k in creep["left"]}
+        r0 = 0.5 * float(np.interp(0.0, g.y, g.left["r"]) + np.interp(0.0, g.y, g.right["r"]))
+        return linearise_arrays(g.y, g.left["r"], g.right["r"], g.left["gamma"], g.right["gamma"],
+                                g.roll, g.semi_contact_distance, r0, amplitude, creep, geometry=g)
+    except InputError as exc:
+        raise InputError(f"{table.path}: {exc}") from None
+
+
+def contact_from_table(path, wheel_load: float | None, f11=None, f22=None, gravitational: bool = True,
+                       amplitude: float = AMPLITUDE_3MM, sha256: str | None = None) -> Contact:
+    """The :class:`Contact` of a contact table file (:mod:`ridesim.contact.tablefile`) under
+    ``wheel_load`` [N] per wheel; ``f11``/``f22`` given replace the table's. With ``sha256`` the
+    file must still be the one of that hash (a run's table, checked when the run is computed)."""
+    from .tablefile import read_contact_table
+
+    t = read_contact_table(path)
+    if sha256 is not None and t.sha256 != sha256:
+        raise InputError(f"contact table {path}: its content changed (sha256 {t.sha256[:12]}, the run "
+                         f"was defined on {sha256[:12]}); define the run again on the new table")
+    lin = linearise_table(t, amplitude, wheel_load)
+    return lin.contact(f11=f11, f22=f22, gravitational=gravitational, source=t.source)
 
 
 def profile_spec(profiles: dict | None, overrides: dict) -> dict:
@@ -153,7 +219,7 @@ def wheel_load(vehicle) -> float:
 
 
 def resolve_contact(vehicle, wheel=None, rail=None, inclination=None, gauge=None, flange_back=None,
-                    amplitude=None, wheel_right=None) -> Contact:
+                    amplitude=None, wheel_right=None, table=None, table_sha256=None) -> Contact:
     """The contact a run of ``vehicle`` (a loaded :class:`~ridesim.vehicle.Vehicle`) uses, with optional profile overrides (the public hook of
     ``ridesim stability`` and ``ridesim simulate`` for ``--wheel/--rail/--inclination``).
 
@@ -162,6 +228,10 @@ def resolve_contact(vehicle, wheel=None, rail=None, inclination=None, gauge=None
     keys, then :data:`PROFILE_DEFAULTS`; ``gauge`` and ``flange_back`` in metres, ``inclination``
     as ``"1:20"``. The file's ``f11``/``f22``, if it gives them, are kept; otherwise Kalker's from
     Hertz at the static wheel load. The rolling radius is the file's ``rolling_radius``.
+
+    ``table`` (a path) takes the contact from a contact table file instead
+    (:func:`contact_from_table`; not with the profile keys); ``table_sha256`` is the hash the
+    table must have (the run's identity; alone, it checks the vehicle file's own ``table``).
     """
     v = vehicle
     if not hasattr(v, "lateral"):
@@ -171,11 +241,26 @@ def resolve_contact(vehicle, wheel=None, rail=None, inclination=None, gauge=None
         raise ParameterError(f"vehicle {v.name!r} has no [lateral] tables, so no contact")
     overrides = {"wheel": wheel, "rail": rail, "inclination": inclination, "gauge": gauge,
                  "flange_back": flange_back, "amplitude": amplitude, "wheel_right": wheel_right}
+    lat = v.lateral
+    given = lat.contact_given or {}
+    if table is not None:
+        named = [k for k, x in overrides.items() if x is not None and k != "amplitude"]
+        if named:
+            raise InputError(f"a contact table ({table}) and the profile key {named[0]} exclude each "
+                             "other: the contact comes from a table or from profiles, not both")
+        return contact_from_table(table, wheel_load(v), f11=given.get("f11"), f22=given.get("f22"),
+                                  gravitational=lat.contact.gravitational,
+                                  amplitude=amplitude or AMPLITUDE_3MM, sha256=table_sha256)
+    if table_sha256 is not None and all(x is None for x in overrides.values()):
+        own = getattr(lat, "contact_table", None)
+        if own is None or own[1] != table_sha256:
+            raise InputError(f"vehicle {v.name!r}: the run was defined on a contact table of sha256 "
+                             f"{table_sha256[:12]}, and the vehicle's [lateral.contact] table is "
+                             f"{'none' if own is None else own[1][:12]}: define the run again")
+        return lat.contact
     if all(x is None for x in overrides.values()):
         return v.lateral.contact
-    lat = v.lateral
     spec = profile_spec(lat.contact_profiles, overrides)
-    given = lat.contact_given or {}
     ct = contact_from_profiles(spec, given.get("rolling_radius", lat.contact.rolling_radius),
                                wheel_load(v), f11=given.get("f11"), f22=given.get("f22"),
                                gravitational=lat.contact.gravitational)

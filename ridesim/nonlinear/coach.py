@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from .wheelrail import COLUMNS, WheelRailTable, cone_table, table_from_profiles
+from .wheelrail import COLUMNS, WheelRailTable, cone_table, table_from_file, table_from_profiles
 
 #: Wheel-rail friction coefficient used unless ``--friction`` is given [-]. No standard fixes a
 #: simulation value (EN 14363 leaves it to the model); 0.3 is a common dry-rail value between the
@@ -109,33 +109,56 @@ def _vectors(element, n: int, m: int):
 def nonlinear_contact(vehicle, conicity: float | None = None, **overrides):
     """(Contact, WheelRailTable) of a nonlinear run: the equivalent cone of ``conicity`` (the
     vehicle's contact with that conicity), the profiles of ``overrides`` (``wheel``, ``rail``,
-    ``inclination``, ``gauge``, ``flange_back``: :func:`ridesim.contact.resolve_contact`), or, with
-    neither, the vehicle's own ``[lateral.contact]``: its profiles when the contact comes from them,
-    else the equivalent cone of the numbers it gives."""
+    ``inclination``, ``gauge``, ``flange_back``: :func:`ridesim.contact.resolve_contact`), a
+    contact table file (``table``, with ``table_sha256`` its hash: :mod:`ridesim.contact.tablefile`),
+    or, with none of them, the vehicle's own ``[lateral.contact]``: its table or its profiles when
+    the contact comes from them, else the equivalent cone of the numbers it gives. The linear twin
+    of a table (profiles or file) is the table's linearisation (EN 15302 conicity at 3 mm, epsilon,
+    sigma) with the table's own creep coefficients at y = 0 under the static wheel load."""
     from ..contact.linearise import mounted, profile_spec, resolve_contact, wheel_load
 
     lat = vehicle.lateral
     q0 = wheel_load(vehicle)
     given = lat.contact_given or {}
-    from_profiles = any(v is not None for v in overrides.values()) or "conicity" not in given
+    table_path, sha = overrides.pop("table", None), overrides.pop("table_sha256", None)
+    own_table = getattr(lat, "contact_table", None)
+    profiles_given = any(v is not None for v in overrides.values())
     if conicity is not None:
-        if any(v is not None for v in overrides.values()):
+        if profiles_given or table_path is not None:
             raise InputError("give either --conicity (an equivalent cone) or the profiles "
-                             "(--wheel/--rail/--inclination/--gauge), not both")
+                             "(--wheel/--rail/--inclination/--gauge/--flange-back) or "
+                             "--contact-table, not two of them")
         if not (math.isfinite(conicity) and 0.0 <= conicity <= 1.0):
             raise InputError(f"conicity {conicity!r}: give a value between 0 and 1")
         ct = dataclasses.replace(lat.contact, conicity=float(conicity))
         return ct, cone_table(ct, q0)
-    if not from_profiles:
+    if table_path is None and not profiles_given and own_table is not None:
+        table_path, sha = own_table[0], sha or own_table[1]
+    if table_path is not None:
+        if profiles_given:
+            named = next(k for k, v in overrides.items() if v is not None)
+            raise InputError(f"a contact table ({table_path}) and the profile key {named} exclude "
+                             "each other: the contact comes from a table or from profiles, not both")
+        ct = resolve_contact(vehicle, table=table_path, table_sha256=sha)
+        table = table_from_file(table_path, q0, sha256=sha)
+    elif not profiles_given and "conicity" in given:
         return lat.contact, cone_table(lat.contact, q0)
-    spec = profile_spec(lat.contact_profiles, {k: v for k, v in overrides.items() if v is not None})
-    ct = resolve_contact(vehicle, **{k: spec[k] for k in ("wheel", "rail", "inclination", "gauge",
-                                                           "flange_back")})
-    radius = given.get("rolling_radius", lat.contact.rolling_radius)
-    table = table_from_profiles(mounted(spec, radius), q0, source=ct.source)
+    else:
+        spec = profile_spec(lat.contact_profiles, {k: v for k, v in overrides.items() if v is not None})
+        ct = resolve_contact(vehicle, **{k: spec[k] for k in ("wheel", "rail", "inclination", "gauge",
+                                                               "flange_back")})
+        radius = given.get("rolling_radius", lat.contact.rolling_radius)
+        table = table_from_profiles(mounted(spec, radius), q0, source=ct.source)
     i0 = int(np.argmin(np.abs(table.y)))
-    mean = {k: 0.5 * (table.column(f"{k}_left")[i0] + table.column(f"{k}_right")[i0])
-            for k in ("f11", "f22")}
+    # the table's creep coefficients at y = 0 under the static normal load q0 / cos(gamma) (the
+    # kernel's scaling; a factor of 1 for a table computed at that load)
+    mean = {}
+    for k in ("f11", "f22"):
+        mean[k] = 0.0
+        for side in ("left", "right"):
+            n_static = q0 / math.cos(float(table.column(f"gamma_{side}")[i0]))
+            scale = (n_static / float(table.column(f"n_ref_{side}")[i0])) ** table.load_exponent
+            mean[k] += 0.5 * float(table.column(f"{k}_{side}")[i0]) * scale
     if "f11" in given or "f22" in given:
         # the file's f11 / f22 (which its linear runs keep, resolve_contact) set the level of the
         # table's Kalker coefficients at y = 0; their change with the contact position stays

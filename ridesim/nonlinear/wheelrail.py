@@ -13,13 +13,15 @@ One row per shift y (uniform grid, increasing), the columns of :data:`COLUMNS`:
   :func:`ridesim.contact.hertz.wheel_rail_contact`); at another normal load N they scale as Hertz's
   a b ~ N^(2/3) (f11, f22) and (a b)^(3/2) ~ N (f23).
 
-Two sources:
+Three sources:
 
 - :func:`table_from_profiles`: the rigid contact geometry of a mounted profile pair
   (:func:`ridesim.contact.geometry.contact_geometry`) over +-``span`` (default 20 mm: S1002 on
   60E1 meets the flange at 6.3 mm on standard gauge and 6.9 mm on broad gauge, and the table runs
   on up the flange), flange contact included as the single contact point's jump to the flange
   (two-point contact is the instant of the jump).
+- :func:`table_from_file`: a contact table file, ridesim's CSV or DYTSI's RSGEO format
+  (:mod:`ridesim.contact.tablefile`), through :func:`table_from_geometry` as profiles are.
 - :func:`cone_table`: the **equivalent cone** of a linear :class:`~ridesim.contact.Contact`:
   r_L,R = r0 +- lambda_e y, gamma_L,R = +-epsilon y / b0, roll = sigma y / b0, b = b0, and constant
   creep coefficients, with f23 = 0 (the linear model neglects spin). No flange: it spans +-100 mm
@@ -131,22 +133,41 @@ def table_from_profiles(wheelset, wheel_load: float, span: float = SPAN, step: f
     coefficients under the static ``wheel_load`` [N] per wheel (the normal load at a contact angle
     gamma is wheel_load / cos gamma)."""
     from ..contact.geometry import contact_geometry
-    from ..contact.hertz import creep_coefficients, wheel_rail_contact
 
-    if not (math.isfinite(wheel_load) and wheel_load > 0.0):
-        raise InputError(f"wheel load {wheel_load!r} N must be finite and > 0")
+    _check_load(wheel_load)
     if not (math.isfinite(step) and 1e-6 <= step <= 1e-3):
         raise InputError(f"table step {step!r} m: give 0.001-1 mm")
     if not (math.isfinite(span) and 10 * step <= span <= 0.05):
         raise InputError(f"table span {span!r} m: give 10 steps to 50 mm")
     n = int(round(span / step))
     y = np.linspace(-n * step, n * step, 2 * n + 1)
-    g = contact_geometry(wheelset, y)
+    return table_from_geometry(contact_geometry(wheelset, y), wheel_load, source=source or "profiles")
+
+
+def _check_load(wheel_load):
+    if not (math.isfinite(wheel_load) and wheel_load > 0.0):
+        raise InputError(f"wheel load {wheel_load!r} N must be finite and > 0")
+
+
+def table_from_geometry(g, wheel_load: float, source: str = "profiles", creep: dict | None = None
+                        ) -> WheelRailTable:
+    """The table of a contact geometry (:class:`ridesim.contact.geometry.ContactGeometry`, from
+    profiles or read from a contact table file): Kalker's coefficients from Hertz under
+    wheel_load / cos gamma [N] at each shift from the profile curvatures, or, with ``creep``
+    (per side, arrays ``f11``, ``f22``, ``f23``, ``n_ref``: an RSGEO table's), those."""
+    from ..contact.hertz import creep_coefficients, wheel_rail_contact
+
+    _check_load(wheel_load)
+    y = g.y
     cols = {"roll": g.roll}
     for side, d in (("left", g.left), ("right", g.right)):
         cols[f"r_{side}"] = d["r"]
         cols[f"gamma_{side}"] = d["gamma"]
         cols[f"b_{side}"] = d["rail_v"]
+        if creep is not None:
+            for k in ("f11", "f22", "f23", "n_ref"):
+                cols[f"{k}_{side}"] = creep[side][k]
+            continue
         coef = np.empty((y.size, 3))
         n_ref = wheel_load / np.cos(d["gamma"])
         for i in range(y.size):
@@ -163,7 +184,24 @@ def table_from_profiles(wheelset, wheel_load: float, span: float = SPAN, step: f
         cols[f"n_ref_{side}"] = n_ref
     r0 = 0.5 * float(np.interp(0.0, y, g.left["r"]) + np.interp(0.0, y, g.right["r"]))
     table = WheelRailTable(y=y, data=np.column_stack([cols[c] for c in COLUMNS]), rolling_radius=r0,
-                           source=source or "profiles", flange=False)
+                           source=source, flange=False)
     left, right = table.flange_clearance()
     return WheelRailTable(y=y, data=table.data, rolling_radius=r0, source=table.source,
                           flange=left is not None and right is not None)
+
+
+def table_from_file(path, wheel_load: float, sha256: str | None = None) -> WheelRailTable:
+    """The table of a contact table file, either format (:mod:`ridesim.contact.tablefile`, which
+    says what is derived and how a grid is resampled): ridesim's CSV with Hertz and Kalker under
+    wheel_load / cos gamma [N] from its curvatures, an RSGEO table with its own coefficients
+    under its own normal force. With ``sha256`` the file must still have that hash."""
+    from ..contact.tablefile import read_contact_table
+
+    t = read_contact_table(path)
+    if sha256 is not None and t.sha256 != sha256:
+        raise InputError(f"contact table {path}: its content changed (sha256 {t.sha256[:12]}, the run "
+                         f"was defined on {sha256[:12]}); define the run again on the new table")
+    try:
+        return table_from_geometry(t.geometry, wheel_load, source=t.source, creep=t.creep)
+    except InputError as exc:
+        raise InputError(f"{t.path}: {exc}") from None

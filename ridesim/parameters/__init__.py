@@ -35,11 +35,15 @@ def _read_toml(path, origin) -> dict:
 
 
 def _resolve_modes_path(data: dict, folder: Path):
-    """A relative ``[car_body] modes`` path is relative to the file that names it (not to the
-    working directory, nor to a file that takes this one as its ``base``)."""
+    """A relative ``[car_body] modes`` or ``[lateral.contact] table`` path is relative to the file
+    that names it (not to the working directory, nor to a file that takes this one as its ``base``)."""
     cb = data.get("car_body")
     if isinstance(cb, dict) and isinstance(cb.get("modes"), str) and not Path(cb["modes"]).is_absolute():
         cb["modes"] = str(folder / cb["modes"])
+    # so is a [lateral.contact] table (a contact table file, ridesim.contact.tablefile)
+    ct = data.get("lateral", {}).get("contact") if isinstance(data.get("lateral"), dict) else None
+    if isinstance(ct, dict) and isinstance(ct.get("table"), str) and not Path(ct["table"]).is_absolute():
+        ct["table"] = str(folder / ct["table"])
 
 
 def _merge(base: dict, over: dict) -> dict:

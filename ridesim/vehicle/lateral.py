@@ -41,8 +41,11 @@ add what only the lateral model needs:
     (:func:`ridesim.contact.linearise.contact_from_profiles`). With ``conicity`` given, profile
     keys may still be written: they state the pair the conicity assumes and are the defaults of
     ``--wheel/--rail/--inclination`` overrides (:func:`ridesim.contact.resolve_contact`), but the
-    given numbers are used. ``gravitational`` (true/false, default true) in both cases; see
-    :mod:`ridesim.contact`.
+    given numbers are used. Or **from a contact table**: ``table`` (a file, relative to the vehicle
+    file; ridesim's contact-table CSV or DYTSI's RSGEO format, :mod:`ridesim.contact.tablefile`),
+    optionally ``f11``, ``f22`` (the level at y = 0) and ``amplitude``; the conicity, b0, r0,
+    epsilon and sigma come from the table (no other key goes with it).
+    ``gravitational`` (true/false, default true) in every case; see :mod:`ridesim.contact`.
 ``[lateral.nonlinear]`` (optional; only the nonlinear coach, :mod:`ridesim.nonlinear`, uses it)
     ``bump_stop_clearance`` [m], the free play of the secondary lateral bump stop either way, and
     ``bump_stop_stiffness`` [N/m] per bogie beyond it (both or neither); ``yaw_damper_series_stiffness``
@@ -100,7 +103,7 @@ _SCHEMA = {
     },
     "contact": {
         "conicity": (_NUM, False, "-", (0.0, 1.0)),
-        "rolling_radius": (_NUM, True, "m", (0.2, 0.8)),
+        "rolling_radius": (_NUM, False, "m", (0.2, 0.8)),
         "semi_contact_distance": (_NUM, False, "m", (0.4, 1.2)),
         "f11": (_NUM, False, "N", (1e5, 1e9)),
         "f22": (_NUM, False, "N", (1e5, 1e9)),
@@ -114,6 +117,7 @@ _SCHEMA = {
         "gauge": (_NUM, False, "m", (0.9, 1.8)),
         "flange_back": (_NUM, False, "m", (0.85, 1.75)),
         "amplitude": (_NUM, False, "m", (0.5e-3, 6e-3)),
+        "table": ("str", False, "-", None),
     },
     "nonlinear": {
         "bump_stop_clearance": (_NUM, False, "m", (1e-3, 0.2)),
@@ -150,6 +154,8 @@ class LateralParameters:
     contact_given: dict | None = None
     #: the [lateral.nonlinear] keys given (bump stop, yaw-damper series stiffness and blow-off)
     nonlinear: dict | None = None
+    #: (path, sha256) of the contact table file of ``[lateral.contact] table``, or None
+    contact_table: tuple | None = None
 
 
 _PROFILE_KEYS = ("wheel", "wheel_right", "rail", "inclination", "gauge", "flange_back", "amplitude")
@@ -203,7 +209,7 @@ def lateral_from_dict(data, wheelset_mass: float | None, payload_mass: float, er
     nl = _nonlinear(t["nonlinear"], sec, errors)
     if len(errors) > n0:
         return None
-    contact, profiles, given = _contact(t["contact"], mass, running_mass, errors)
+    contact, profiles, given, table = _contact(t["contact"], mass, running_mass, errors)
     if len(errors) > n0:
         return None
     return LateralParameters(
@@ -215,6 +221,7 @@ def lateral_from_dict(data, wheelset_mass: float | None, payload_mass: float, er
         wheelset_mass=mass, wheelset_yaw_inertia=t["wheelsets"]["yaw_inertia"],
         primary=prim, secondary=sec,
         contact=contact, contact_profiles=profiles, contact_given=given, nonlinear=nl,
+        contact_table=table,
     )
 
 
@@ -235,38 +242,65 @@ def _nonlinear(t: dict, sec: dict, errors: list) -> dict:
 
 
 def _contact(c: dict, wheelset_mass, running_mass, errors: list):
-    """(Contact, profile keys or None, given numbers) of a checked [lateral.contact] table."""
+    """(Contact, profile keys or None, given numbers, (table path, sha256) or None) of a checked
+    [lateral.contact] table."""
     profiles = {k: c[k] for k in _PROFILE_KEYS if k in c} or None
     given = {k: c[k] for k in (*_GIVEN_KEYS, "rolling_radius") if k in c}
     grav = c.get("gravitational", True)
+    from ..contact.linear import G_ACC
+
+    load = None
+    if running_mass is not None and wheelset_mass is not None:
+        load = 0.5 * (running_mass + 4.0 * wheelset_mass) * G_ACC / 4.0
+    if "table" in c:
+        other = [k for k in c if k not in ("table", "f11", "f22", "gravitational", "amplitude")]
+        if other:
+            errors.append(f"lateral.contact gives a contact table, so {', '.join(other)} cannot go "
+                          "with it (the table gives the geometry and the rolling radius; f11, f22 "
+                          "may set the creep coefficients' level at y = 0)")
+            return None, None, None, None
+        from ..contact.linearise import contact_from_table
+        from ..contact.tablefile import read_contact_table
+        from ..errors import RidesimError
+
+        try:
+            sha = read_contact_table(c["table"]).sha256
+            ct = contact_from_table(c["table"], load, f11=c.get("f11"), f22=c.get("f22"),
+                                    gravitational=grav, amplitude=c.get("amplitude", 3e-3),
+                                    sha256=sha)
+        except RidesimError as exc:
+            errors.append(f"lateral.contact.table: {exc}")
+            return None, None, None, None
+        return ct, None, given, (c["table"], sha)
+    if "rolling_radius" not in c:
+        errors.append("lateral.contact.rolling_radius is missing [m] (needed unless the contact "
+                      "comes from a contact table)")
+        return None, None, None, None
     if "conicity" in c:
         missing = [k for k in ("semi_contact_distance", "f11", "f22") if k not in c]
         if missing:
             errors.append(f"lateral.contact gives a conicity, so it needs {', '.join(missing)} too "
                           "(or give wheel and rail instead of the conicity)")
-            return None, None, None
+            return None, None, None, None
         keys = (*_GIVEN_KEYS, *(k for k in _OPTIONAL_GIVEN if k in c), "rolling_radius")
-        return Contact(**{k: c[k] for k in keys}, gravitational=grav), profiles, given
+        return Contact(**{k: c[k] for k in keys}, gravitational=grav), profiles, given, None
     if not (profiles and "wheel" in profiles and "rail" in profiles):
-        errors.append("lateral.contact needs either a conicity (with semi_contact_distance, f11, f22) "
-                      "or the profiles: wheel and rail (e.g. wheel = \"S1002\", rail = \"60E1\")")
-        return None, None, None
+        errors.append("lateral.contact needs either a conicity (with semi_contact_distance, f11, f22), "
+                      "the profiles: wheel and rail (e.g. wheel = \"S1002\", rail = \"60E1\"), or a "
+                      "contact table (table = \"FILE\")")
+        return None, None, None, None
     if "semi_contact_distance" in c:
         errors.append("lateral.contact.semi_contact_distance comes from the profiles' contact points "
                       "when wheel and rail are given; remove it (or give a conicity)")
-        return None, None, None
+        return None, None, None, None
     from ..contact.linearise import contact_from_profiles, profile_spec
-    from ..contact.linear import G_ACC
     from ..errors import RidesimError
 
-    load = None
-    if running_mass is not None and wheelset_mass is not None:
-        load = 0.5 * (running_mass + 4.0 * wheelset_mass) * G_ACC / 4.0
     spec = profile_spec(profiles, {})
     try:
         ct = contact_from_profiles(spec, c["rolling_radius"], load, f11=c.get("f11"),
                                    f22=c.get("f22"), gravitational=grav)
     except RidesimError as exc:
         errors.append(f"lateral.contact: {exc}")
-        return None, None, None
-    return ct, profiles, given
+        return None, None, None, None
+    return ct, profiles, given, None
