@@ -127,7 +127,9 @@ def linearise_arrays(y, r_left, r_right, gamma_left, gamma_right, roll, b0: floa
         raise InputError(f"the shifts {y[0] * 1e3:g} to {y[-1] * 1e3:g} mm do not cover "
                          f"+-{amplitude * 1e3:g} mm, the amplitude of the equivalent conicity")
     lam = float(equivalent_conicity(y, np.asarray(r_left) - np.asarray(r_right), [amplitude])[0])
-    near = np.abs(y) <= amplitude
+    # both ends of the window: a grid's +-amplitude may round either way (linspace(-12, 12, 481)
+    # mm puts +3 mm at 3.0000000000000005 mm, which the window without the margin left out)
+    near = np.abs(y) <= amplitude * (1.0 + 1e-9)
     eps = 0.5 * b0 * _slope(y[near], (np.asarray(gamma_left) - np.asarray(gamma_right))[near])
     sigma = b0 * _slope(y[near], np.asarray(roll)[near])
     return Linearisation(conicity=lam, amplitude=amplitude, rolling_radius=r0,

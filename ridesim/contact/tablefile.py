@@ -51,7 +51,8 @@ Two formats (docs/contact-geometry.md, "Contact tables as input"):
 
 Both give the shifts **resampled** (linear interpolation) onto a uniform grid symmetric about
 y = 0 when the file's grid is not uniform (or, for RSGEO, not symmetric), at the file's smallest
-step (at least 1 micrometre); a uniform, symmetric grid is kept as it is.
+step (at least 1 micrometre, rounded down to a divisor of 3 mm so that +-3 mm is on the grid); a
+uniform grid (for RSGEO a symmetric one) is kept as it is.
 
 Checks (one :class:`~ridesim.errors.InputError` naming the file, what is wrong and what is
 allowed, before anything is computed): a missing or unreadable file; neither format; a missing
@@ -166,6 +167,7 @@ def _grid(path: str, y: np.ndarray, symmetric: bool, where=lambda i: "") -> tupl
     if uniform and (not symmetric or abs(y[0] + y[-1]) <= 1e-6 * step[0]):
         return y, False
     h = max(float(step.min()) if not uniform else float(step[0]), MIN_STEP)
+    h = MIN_SPAN / math.ceil(MIN_SPAN / h - 1e-9)   # +-3 mm on the grid: a divisor of 3 mm
     lo, hi = (-min(-y[0], y[-1]), min(-y[0], y[-1])) if symmetric else (y[0], y[-1])
     k0, k1 = math.ceil(lo / h - 1e-9), math.floor(hi / h + 1e-9)
     if k1 - k0 + 1 > MAX_SHIFTS:

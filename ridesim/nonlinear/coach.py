@@ -125,9 +125,9 @@ def nonlinear_contact(vehicle, conicity: float | None = None, **overrides):
     profiles_given = any(v is not None for v in overrides.values())
     if conicity is not None:
         if profiles_given or table_path is not None:
-            raise InputError("give either --conicity (an equivalent cone) or the profiles "
-                             "(--wheel/--rail/--inclination/--gauge/--flange-back) or "
-                             "--contact-table, not two of them")
+            raise InputError("give either --conicity (an equivalent cone) or the contact's geometry "
+                             "(the profiles of --wheel/--rail/--inclination/--gauge/--flange-back, "
+                             "or --contact-table), not both")
         if not (math.isfinite(conicity) and 0.0 <= conicity <= 1.0):
             raise InputError(f"conicity {conicity!r}: give a value between 0 and 1")
         ct = dataclasses.replace(lat.contact, conicity=float(conicity))
