@@ -26,8 +26,8 @@ import numpy as np
 import pytest
 
 from ridesim.cli import main
-from ridesim.nonlinear.bifurcation import (alignment_pulse, bifurcation, decay, maxwell_critical_speed,
-                                           run_point, verdict)
+from ridesim.nonlinear.bifurcation import (alignment_pulse, bifurcation, classify, decay,
+                                           maxwell_critical_speed, run_point)
 from ridesim.nonlinear.coach import build_coach, nonlinear_contact
 from ridesim.stability import critical_speed
 from ridesim.vehicle import load_vehicle
@@ -62,25 +62,46 @@ def test_decay_measures_a_geometric_decay_and_its_zero_limit():
     assert rate == pytest.approx(sigma, abs=1e-3)
     assert abs(cycle) < 0.05 * amp                     # Aitken's limit of a geometric sequence: 0
     assert freq == pytest.approx(3.0, rel=2e-3)
-    assert verdict(amp, rate, cycle) == "decays"
+    assert classify(amp, rate, cycle, freq) == "decays"
 
 
 def test_decay_finds_the_cycle_a_motion_settles_on_from_above():
     dt = 1e-3
     t, y = _history(lambda t: 1.5e-3 + 4e-3 * np.exp(-0.4 * t), dt=dt, t_end=15.0)
-    amp, rate, cycle, _ = decay(y, dt, 0)
-    assert rate < -0.002                               # the amplitude still falls ...
+    amp, rate, cycle, freq = decay(y, dt, 0)
+    assert rate < -0.1                                 # the amplitude still falls fast ...
     assert cycle == pytest.approx(1.5e-3, rel=0.02)    # ... towards the 1.5 mm cycle
-    assert verdict(amp, rate, cycle) == "hunting"
+    assert classify(amp, rate, cycle, freq) == "slow"  # continued before it is judged
+    t, y = _history(lambda t: 1.5e-3 + 1e-3 * np.exp(-0.1 * t), dt=dt, t_end=15.0)
+    amp, rate, cycle, freq = decay(y, dt, 0)
+    assert -0.1 < rate < -0.01 and cycle == pytest.approx(1.5e-3, rel=0.02)
+    assert classify(amp, rate, cycle, freq) == "steady"
 
 
 def test_steady_and_growing_motions_hunt_and_a_fast_decay_does_not():
     dt = 1e-3
-    for env in (lambda t: 2e-3 + 0 * t, lambda t: 1e-3 * np.exp(0.05 * t)):
-        amp, rate, cycle, _ = decay(_history(env, dt=dt)[1], dt, 0)
-        assert rate > -1e-4 and verdict(amp, rate, cycle) == "hunting"
-    # a fast decay whose windows shrink geometrically towards a floor is still a decay
-    assert verdict(1e-5, -0.5, 1e-5) == "decays"
+    for env, outcome in ((lambda t: 2e-3 + 0 * t, "steady"), (lambda t: 1e-3 * np.exp(0.05 * t), "growing"),
+                         (lambda t: 2e-3 * (1 + 0.003 * np.sin(0.7 * t)), "steady")):
+        amp, rate, cycle, freq = decay(_history(env, dt=dt)[1], dt, 0)
+        assert classify(amp, rate, cycle, freq) == outcome
+    # a fast decay to nothing is a decay; a fast one towards a floor is continued before it is
+    # judged (run_point: after its continuations a decay still "slow" counts as a decay)
+    assert classify(1e-4, -0.5, 0.0, 3.0) == "decays"
+    assert classify(1e-4, -0.5, 1e-4, 3.0) == "slow"
+    # a slow decay with no cycle in sight is continued before it is judged
+    amp, rate, cycle, freq = decay(_history(lambda t: 2e-3 * np.exp(-0.03 * t), dt=dt)[1], dt, 0)
+    assert classify(amp, rate, cycle, freq) == "slow"
+
+
+def test_a_wheelset_resting_off_centre_does_not_hunt():
+    """Issue 34's case: on a nearly cylindrical contact a wheelset comes to rest off-centre; its
+    shift does not oscillate, whatever its rate of change: no frequency, no hunting."""
+    dt = 1e-3
+    t = np.arange(12001) * dt
+    amp, rate, cycle, freq = decay(1.2e-3 + 1e-7 * np.exp(-0.1 * t), dt, 0)
+    assert math.isnan(freq) and classify(amp, rate, cycle, freq) == "decays"
+    amp, rate, cycle, freq = decay(1.2e-3 + 1e-9 * np.sin(2 * np.pi * 3 * t), dt, 0)
+    assert classify(amp, rate, cycle, freq) == "decays"            # below the 0.01 mm floor
 
 
 def test_alignment_pulse_reaches_each_wheelset_delayed_by_its_position(manchester):
@@ -170,17 +191,23 @@ def test_saturation_on_the_cone_makes_the_bifurcation_subcritical(manchester):
 @pytest.mark.slow
 def test_s1002_60e1_subcritical_below_the_linear_critical_speed(manchester):
     """manchester-benchmark on S1002 / 60E1 at 1:40: hunting survives a large disturbance far
-    below the linear critical speed at lambda_e(3 mm) = 0.184 (measured 176 against 300 km/h),
+    below the linear critical speed at lambda_e(3 mm) = 0.184 (measured 170 against 314 km/h),
     and a small disturbance dies out where the large one hunts (both at 200 km/h): hysteresis,
     the subcritical shape. Below the flange each cycle lies near the linear critical speed at the
-    equivalent conicity of its own amplitude (the quasi-linear reading; within 8 %, measured
-    -3.5 % to +7.5 % at 180-260 km/h)."""
+    equivalent conicity of its own amplitude (the quasi-linear reading, which knows neither the
+    saturation nor the spin: within 15 %, measured +5.7 % to +13.4 % at 170-240 km/h with the
+    wheelsets' spin, -7.0 % to +3.3 % with them held at V / r0). The down-branch does not depend
+    on the large start: from a 4 mm pulse, and from a 10 mm one that throws the coach off the table
+    at 320 km/h (the next speed then starts afresh), the same fold and the same cycles below the
+    flange (measured within 0.9 % at 240 and 200 km/h: the cycles settle within a run's 10 s)."""
     from ridesim.contact.linearise import linearise, mounted, profile_spec
 
     ct, table = nonlinear_contact(manchester, **S1002_140)
     lin = _linear_kmh(manchester, ct)
-    b = bifurcation(manchester, [v / 3.6 for v in (160, 200, 240, 320)], ct, table, 0.3)
-    assert b.critical_speed_kmh < 0.8 * lin
+    grid = [v / 3.6 for v in (160, 200, 240, 320)]
+    b = bifurcation(manchester, grid, ct, table, 0.3)
+    assert b.critical_speed_kmh < 0.8 * lin < b.onset * 3.6 * 1.5
+    assert b.critical_speed_kmh < b.onset * 3.6                  # the fold below the onset
     small = {round(p.speed * 3.6): p for p in b.up}
     large = {round(p.speed * 3.6): p for p in b.down}
     assert large[200].hunting and not small[200].hunting
@@ -189,7 +216,13 @@ def test_s1002_60e1_subcritical_below_the_linear_critical_speed(manchester):
         if p.hunting and np.isfinite(p.amplitude) and p.amplitude < 2.5e-3:
             lam = linearise(ws, p.amplitude, None).conicity
             quasi = _linear_kmh(manchester, dataclasses.replace(ct, conicity=lam))
-            assert quasi == pytest.approx(p.speed * 3.6, rel=0.08), (p.speed * 3.6, p.amplitude)
+            assert quasi == pytest.approx(p.speed * 3.6, rel=0.15), (p.speed * 3.6, p.amplitude)
+    for start in (4e-3, 10e-3):
+        other = bifurcation(manchester, grid, ct, table, 0.3, large=start, up=False)
+        assert other.critical_speed_kmh == pytest.approx(b.critical_speed_kmh, abs=1.0)
+        for p, q in zip(b.down[1:3], other.down[1:3]):
+            assert q.amplitude == pytest.approx(p.amplitude, rel=1.5e-2), (start, p.speed * 3.6)
+    assert other.down[0].outcome == "left the table" and other.down[1].start == "pulse"
 
 
 def test_a_run_that_leaves_the_table_counts_as_hunting(manchester):
@@ -236,28 +269,94 @@ def test_cli_table_for_humans(tmp_path, capsys, monkeypatch):
     assert "large disturbance, speed stepping down" in text and "EN 14363" in text
 
 
-def test_bracketing_and_bisection_find_a_known_threshold(manchester, monkeypatch):
-    """The search on a model whose answer is known: runs hunt from 203.3 km/h up, decay below,
-    and one grid speed's Newton iterations fail (left out, named in the note)."""
+def _fake_runs(monkeypatch, hunts_at):
+    """run_point replaced by a model whose answer is known: ``hunts_at(kmh, fresh)`` says whether a
+    run at kmh hunts after a large pulse (fresh) or continued from a hunting state; 260 km/h's
+    Newton iterations fail. Returns the list of (kmh, start) of the runs made."""
     import ridesim.nonlinear.bifurcation as bif
 
-    def fake(vehicle, speed, disturbance, *a, **k):
+    made = []
+
+    def fake(vehicle, speed, disturbance, *a, state=None, start="", **k):
         kmh = speed * 3.6
+        made.append((round(kmh, 3), start))
         if round(kmh) == 260:
-            return bif.BranchPoint(speed, disturbance, math.nan, math.nan, math.nan, "not converged")
-        hunts = kmh >= 203.3 and disturbance > 1e-3
+            return bif.BranchPoint(speed, disturbance, math.nan, math.nan, math.nan, "not converged",
+                                   start=start)
+        hunts = (disturbance > 1e-3 or state is not None) and hunts_at(kmh, state is None)
         return bif.BranchPoint(speed, disturbance, 1e-3 if hunts else 0.0, 0.0 if hunts else -0.5,
-                               3.0, "hunting" if hunts else "decays")
+                               3.0, "steady" if hunts else "decays", start=start,
+                               state=("cycle", kmh) if hunts else None)
 
     monkeypatch.setattr(bif, "run_point", fake)
+    return made
+
+
+def test_bracketing_and_bisection_find_a_known_threshold(manchester, monkeypatch):
+    """The search on a model whose answer is known: runs hunt from 203.3 km/h up, decay below,
+    and one grid speed's Newton iterations fail (left out, named in the note; the next speed
+    starts afresh from a pulse)."""
+    import ridesim.nonlinear.bifurcation as bif
+
+    made = _fake_runs(monkeypatch, lambda kmh, fresh: kmh >= 203.3)
     ct, table = nonlinear_contact(manchester, conicity=0.1)
     b = bif.bifurcation(manchester, [v / 3.6 for v in (160, 180, 220, 260, 300)], ct, table, 0.3)
     lo, hi = (x * 3.6 for x in b.bracket)
     assert lo < 203.3 <= hi and hi - lo <= 1.0 and b.critical_speed_kmh == hi
     assert "260 km/h" in b.note
-    # stepping down: 300 hunts, 260 failed, 220 hunts, 180 decays: the bracket starts at 180-220
+    # stepping down: 300 hunts, 260 failed, 220 hunts (a fresh pulse), 180 decays (continued):
+    # the bracket starts at 180-220 and is bisected continuing from the lowest hunting state
+    assert made[:5] == [(300, "pulse"), (260, "continued from 300 km/h"), (220, "pulse"),
+                        (180, "continued from 220 km/h"), (160, "pulse")]
     assert [round(p.speed * 3.6) for p in b.bisection][0] == 200
+    assert all(p.start.startswith("continued") for p in b.bisection)
     assert not any(p.hunting for p in b.up)
+
+
+def test_the_search_does_not_assume_the_outcome_monotonic_in_speed(manchester, monkeypatch):
+    """Two hunting ranges with a gap (as flange hunting at low speed below a gap could give): the
+    down-branch dies at 220 km/h, a fresh pulse at 180 km/h finds the second range, and the fold is
+    that range's lower end (150 km/h), not the first range's."""
+    import ridesim.nonlinear.bifurcation as bif
+
+    made = _fake_runs(monkeypatch, lambda kmh, fresh: kmh >= 250 or 150 <= kmh < 190)
+    ct, table = nonlinear_contact(manchester, conicity=0.1)
+    b = bif.bifurcation(manchester, [v / 3.6 for v in (120, 140, 160, 180, 200, 220, 300)], ct,
+                        table, 0.3, up=False)
+    assert 149.0 <= b.bracket[0] * 3.6 < 150.0 <= b.critical_speed_kmh <= 151.0
+    assert (180, "pulse") in made and (160, "continued from 180 km/h") in made
+
+
+def _wheelset_builder(friction=0.3):
+    """The single wheelset on the equivalent cone of tests/test_nonlinear_ivp.py (CONE, springs
+    1e7 N/m and 1e6 N m/rad), a supercritical Hopf bifurcation with saturation there."""
+    from nonlinear_reference import J_W, M_W, Q0, W
+    from ridesim.contact.linear import Contact
+    from ridesim.nonlinear.simple import wheelset_coach
+    from ridesim.nonlinear.wheelrail import cone_table
+
+    cone = Contact(conicity=0.15, rolling_radius=0.46, semi_contact_distance=0.75, f11=1.1e7,
+                   f22=1.0e7)
+    table = cone_table(cone, Q0)
+    return lambda V: wheelset_coach(table, M_W, J_W, V, 1e7, 1e6, W, friction=friction, contact=cone)
+
+
+def test_on_a_supercritical_cone_the_fold_is_the_hopf_point():
+    """The cone wheelset with saturation (supercritical: the cycle grows from zero above V_c, as
+    tests/test_nonlinear_ivp.py measures): continued down from a large cycle, the branch shrinks to
+    nothing at the Hopf point, so the fold is the linear critical speed (eigenvalues of the
+    linear twin, independent of the kernel) within the bisection's 1 km/h and the classification's
+    rate tolerance (0.01 1/s over dRe lambda/dV). Measured 326.92 against 326.41 km/h."""
+    build = _wheelset_builder()
+    from ridesim.stability import find_critical_speed
+
+    vc = find_critical_speed(lambda V: build(V).linear, 1.0, 400.0, 2.0).speed
+    b = bifurcation(None, [vc * f for f in (0.9, 0.95, 1.0 - 1e-9, 1.05, 1.1)], builder=build)
+    assert b.linear.speed == pytest.approx(vc, rel=1e-6)
+    assert b.critical_speed == pytest.approx(vc, abs=1.0 / 3.6)
+    assert b.onset == pytest.approx(vc, rel=1e-6)       # the small pulse grows from V_c on
+    amp = {round(p.speed / vc, 2): p.amplitude for p in b.down if p.hunting}
+    assert amp[1.1] > amp[1.05] > 0.0                   # the supercritical shape
 
 
 def test_en14363_band_is_centred_on_the_given_instability_frequency():
@@ -288,7 +387,7 @@ def test_flange_hunting_is_assessed_at_its_own_frequency(manchester):
     around it missed the 5.7 Hz flange-to-flange hunting, which passed as stable."""
     ct, table = nonlinear_contact(manchester, **S1002_140)
     p = run_point(manchester, 360 / 3.6, 6e-3, ct, table, 0.3)
-    assert p.outcome == "hunting" and p.amplitude > 6e-3
+    assert p.hunting and p.amplitude > 6e-3
     assert p.stability["stability_frequency_hz"] == pytest.approx(p.frequency)
     assert not p.stability["stable"]
 
@@ -316,7 +415,7 @@ def test_a_failed_newton_step_is_run_again_with_half_the_step(manchester, monkey
     assert run_point(manchester, 170 / 3.6, 6e-3, ct, table, 0.3, retries=0).outcome == "not converged"
     assert tried == [1e-3]
     p = run_point(manchester, 170 / 3.6, 6e-3, ct, table, 0.3)
-    assert p.dt == 5e-4 and p.outcome in ("hunting", "decays") and tried[1:] == [1e-3, 5e-4]
+    assert p.dt == 5e-4 and p.outcome in ("steady", "growing", "decays") and tried[1:5] == [1e-3, 5e-4]
 
 
 def test_default_grid_reaches_above_the_larger_linear_critical_speed(manchester):

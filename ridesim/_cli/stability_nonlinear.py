@@ -12,11 +12,11 @@ LOWEST, COUNT, DEFAULT_TOP, MAX_KMH, MAX_SPEEDS = 40.0, 12, 400.0, 600.0, 40
 
 #: Columns of ``--csv``: one row per run.
 CSV_COLUMNS = ("branch", "vehicle", "load", "contact_source", "equivalent_conicity", "friction",
-               "speed_kmh", "disturbance_mm", "amplitude_mm", "cycle_amplitude_mm",
-               "decay_rate_per_s", "frequency_hz", "outcome", "hunting",
+               "speed_kmh", "start", "disturbance_mm", "duration_s", "amplitude_mm",
+               "cycle_amplitude_mm", "decay_rate_per_s", "frequency_hz", "outcome", "hunting",
                "stability_frequency_hz", "sum_y_rms_max_kn", "sum_y_rms_limit_kn",
                "frame_acc_rms_max", "frame_acc_rms_limit", "window_covered", "stable",
-               "nonlinear_critical_speed_kmh", "critical_speed_kmh",
+               "nonlinear_critical_speed_kmh", "small_disturbance_onset_kmh", "critical_speed_kmh",
                "critical_speed_maxwell_dampers_kmh")
 
 
@@ -78,7 +78,7 @@ def run(args) -> int:
     if speeds_kmh is not None and (len(speeds_kmh) < 2 or len(speeds_kmh) > MAX_SPEEDS
                                    or speeds_kmh[-1] > MAX_KMH):
         raise InputError(f"--speeds {args.speeds!r}: with --nonlinear give 2 to {MAX_SPEEDS} speeds "
-                         f"up to {MAX_KMH:g} km/h (each is two runs of 15 s)")
+                         f"up to {MAX_KMH:g} km/h (each is a run of 10-15 s on each branch)")
     vehicle = load_vehicle(resolve_load_case(args.vehicle, args.load))
     require_lateral(vehicle)
     contact, table = nonlinear_contact(vehicle, conicity=conicity, **profiles)
@@ -105,7 +105,8 @@ def run(args) -> int:
 def csv_rows(out: dict) -> list:
     """One row per run of the ``--json`` result (the columns of :data:`CSV_COLUMNS`)."""
     base = {k: out[k] for k in ("vehicle", "load", "contact_source", "equivalent_conicity",
-                                "friction", "nonlinear_critical_speed_kmh", "critical_speed_kmh",
+                                "friction", "nonlinear_critical_speed_kmh",
+                                "small_disturbance_onset_kmh", "critical_speed_kmh",
                                 "critical_speed_maxwell_dampers_kmh")}
     rows = []
     for branch, pts in out["branches"].items():
@@ -126,18 +127,21 @@ def report(out: dict) -> str:
     lines = [f"Vehicle: {out['vehicle']}, load {out['load']}: nonlinear lateral coach on "
              f"{out['contact_source']}, friction {out['friction']}",
              f"  equivalent conicity of the contact: {out['equivalent_conicity']:.4g}",
-             f"  nonlinear critical speed (large disturbance, hunting survives): "
-             f"{_num(crit, '.1f')} km/h" + (f" ({out['note']})" if out["note"] else
+             f"  nonlinear critical speed (the fold: lowest speed a hunting cycle survives, by "
+             f"continuation): {_num(crit, '.1f')} km/h" + (f" ({out['note']})" if out["note"] else
                                              f", bracket {out['nonlinear_bracket_kmh'][0]:.1f}-"
                                              f"{out['nonlinear_bracket_kmh'][1]:.1f} km/h"),
+             f"  a small disturbance (0.5 mm) first hunts at: "
+             f"{_num(out['small_disturbance_onset_kmh'], '.1f')} km/h",
              f"  linear critical speed at that conicity: {_num(out['critical_speed_kmh'], '.1f')} km/h"
              f" ({out['critical_mode'] or 'stable over the scan'})"]
     if out["critical_speed_maxwell_dampers_kmh"] is not None:
         lines.append(f"  linear, yaw dampers with their series stiffness: "
                      f"{out['critical_speed_maxwell_dampers_kmh']:.1f} km/h")
-    head = (f"  {'V [km/h]':>8}  {'pulse':>5}  {'A [mm]':>7}  {'sigma [1/s]':>11}  {'f [Hz]':>6}  "
+    head = (f"  {'V [km/h]':>8}  {'start':>5}  {'A [mm]':>7}  {'rate [1/s]':>11}  {'f [Hz]':>6}  "
             f"{'outcome':<14}  {'SumY rms/lim [kN]':>17}  {'acc rms/lim':>11}  EN 14363")
-    for branch, title in (("large_disturbance_down", "large disturbance, speed stepping down"),
+    for branch, title in (("large_disturbance_down", "large disturbance, speed stepping down, each "
+                           "speed continued from the last"),
                           ("small_disturbance_up", "small disturbance, speed stepping up"),
                           ("bisection", "bisection")):
         pts = out["branches"][branch]
@@ -149,7 +153,8 @@ def report(out: dict) -> str:
             en = ("-" if not s else f"{_num(s['sum_y_rms_max_kn'], '.1f')}/{s['sum_y_rms_limit_kn']:.1f}")
             acc = ("-" if not s else f"{s['frame_acc_rms_max']:.2f}/{s['frame_acc_rms_limit']:.2f}")
             verdict = "-" if not s else ("stable" if s["stable"] else "UNSTABLE")
-            lines.append(f"  {p['speed_kmh']:8.1f}  {p['disturbance_mm']:5.1f}  "
+            start = f"{p['disturbance_mm']:5.1f}" if p["start"] == "pulse" else f"{'cont.':>5}"
+            lines.append(f"  {p['speed_kmh']:8.1f}  {start}  "
                          f"{_num(p['amplitude_mm'], '7.3f')}  {_num(p['decay_rate_per_s'], '11.4f')}  "
                          f"{_num(p['frequency_hz'], '6.2f')}  {p['outcome']:<14}  {en:>17}  "
                          f"{acc:>11}  {verdict}")

@@ -31,15 +31,16 @@ s each), A_k half the peak-to-peak of window k:
 
 - the rate rho = ln(A3 / A1) / (2 window) [1/s] (the cycle's growth over the last several periods);
 - **"decays"** when there is no cycle left: A3 below :data:`AMPLITUDE_FLOOR` (0.01 mm) or fewer
-  than two periods in the last window (a wheelset resting off-centre on a nearly cylindrical
+  than two periods in the three windows (a wheelset resting off-centre on a nearly cylindrical
   contact does not hunt);
 - **"steady"** when |rho| <= :data:`RATE_TOLERANCE` (0.01 1/s: a time constant over 100 s), or when
   the amplitude falls slower than :data:`FAST_DECAY` towards a cycle of at least
   :data:`CYCLE_SHARE` of it (Aitken's delta-squared limit of A1, A2, A3);
 - **"growing"** when rho > :data:`RATE_TOLERANCE`; "steady" and "growing" hunt;
-- a run that decays slowly (-FAST_DECAY < rho < -RATE_TOLERANCE) without a cycle in sight is
-  continued from its final state, up to :data:`EXTENSIONS` times, and classified again: near the
-  fold a dying cycle lingers;
+- a run that decays slowly (-FAST_DECAY < rho < -RATE_TOLERANCE) without a cycle in sight, or fast
+  towards a cycle, is continued from its final state, up to :data:`EXTENSIONS` times, and
+  classified again: near the fold a dying cycle lingers, and a cycle continued from another speed
+  first settles;
 - **"decays"** otherwise. A run that leaves the wheel-rail table hunts ("left the table": flange
   climbing on profiles, a shift beyond 100 mm on the cone); a run whose Newton iterations fail is
   run again at half the time step, and if it fails again it is "not converged", neither.
@@ -71,7 +72,7 @@ LARGE, SMALL, PULSE_LENGTH, PULSE_START = 6e-3, 0.5e-3, 10.0, 5.0
 #: A run hunts steadily when its amplitude changes by less than this rate [1/s] (module docstring).
 RATE_TOLERANCE = 1e-2
 #: Below this amplitude [m] (half peak-to-peak) no cycle is left.
-AMPLITUDE_FLOOR = 1e-5
+AMPLITUDE_FLOOR = 1e-4
 #: A decaying amplitude converging on a cycle (Aitken's limit) of at least this share of it hunts.
 CYCLE_SHARE = 0.5
 #: A decay faster than this [1/s] (the amplitude halves within 7 s) is a decay whatever Aitken says.
@@ -203,34 +204,38 @@ def decay(shift: np.ndarray, dt: float, begin: int) -> tuple[float, float, float
     last window's peak-to-peak, the rate ln(A3 / A1) over two windows' length, the cycle amplitude
     Aitken's delta-squared limit of A1, A2, A3 (A_k = P + c r^k solved for P: 0 for a geometric
     decay, the cycle's amplitude for a geometric approach to it; nan when the differences do not
-    shrink geometrically, 0 < r < 1), and the frequency from the last window's zero crossings
-    (nan with fewer than three)."""
+    shrink geometrically, 0 < r < 1), and the frequency from the last window's upward crossings of
+    its mean, or from all three windows' when the last has fewer than three (a body hunting below
+    1 Hz), nan when they have fewer than three too."""
     tail = shift[begin:]
     w = tail.size // 3
     a1, a2, a3 = (0.5 * float(np.ptp(tail[k * w:(k + 1) * w])) for k in range(3))
     rate = math.log(a3 / a1) / (2 * w * dt) if a1 > 0.0 and a3 > 0.0 else -math.inf
     d1, d2 = a2 - a1, a3 - a2
     cycle = a3 - d2 * d2 / (d2 - d1) if d1 != 0.0 and 0.0 < d2 / d1 < 1.0 else math.nan
-    last = tail[2 * w:3 * w]
-    up = np.flatnonzero(np.diff(np.signbit(last - last.mean()).astype(np.int8)) < 0)
-    freq = (up.size - 1) / ((up[-1] - up[0]) * dt) if up.size > 2 else math.nan
-    return a3, rate, cycle, freq
+    freq = math.nan
+    for part in (tail[2 * w:3 * w], tail[:3 * w]):   # the last window, or all three for a slow cycle
+        up = np.flatnonzero(np.diff(np.signbit(part - part.mean()).astype(np.int8)) < 0)
+        if up.size > 2:
+            freq = (up.size - 1) / ((up[-1] - up[0]) * dt)
+            break
+    return a3, rate, cycle, float(freq)
 
 
 def classify(amplitude: float, rate: float, cycle: float, frequency: float) -> str:
-    """"decays", "steady" or "growing" (module docstring); "slow" for a slow decay with no cycle
-    in sight, which :func:`run_point` continues before it decides."""
+    """"decays", "steady" or "growing" (module docstring); "slow" for a decay that
+    :func:`run_point` continues before it decides: a slow one with no cycle in sight, or a fast
+    approach to a cycle (Aitken's limit), as a run continued from another speed's cycle makes."""
     if not (amplitude >= AMPLITUDE_FLOOR and math.isfinite(frequency)):
         return "decays"
     if rate > RATE_TOLERANCE:
         return "growing"
     if rate >= -RATE_TOLERANCE:
         return "steady"
+    towards_cycle = math.isfinite(cycle) and cycle >= CYCLE_SHARE * amplitude
     if rate > -FAST_DECAY:
-        if math.isfinite(cycle) and cycle >= CYCLE_SHARE * amplitude:
-            return "steady"
-        return "slow"
-    return "decays"
+        return "steady" if towards_cycle else "slow"
+    return "slow" if towards_cycle else "decays"
 
 
 def _segment(coach, state, disturbance, duration, dt):

@@ -172,13 +172,16 @@ def nonlinear_contact(vehicle, conicity: float | None = None, **overrides):
             mean[k] += 0.5 * float(table.column(f"{k}_{side}")[i0]) * scale
     if "f11" in given or "f22" in given:
         # the file's f11 / f22 (which its linear runs keep, resolve_contact) set the level of the
-        # table's Kalker coefficients at y = 0; their change with the contact position stays
+        # table's Kalker coefficients at y = 0; their change with the contact position stays. The
+        # spin coefficient f23 shares f22's factor G a b (Kalker's C23 times G (a b)^1.5): it
+        # follows f22's ratio, so that a file giving another shear modulus or a creep reduction
+        # scales the spin creep alike (DYTSI's Cooperrider car: G 1.74 times the textbook value)
         data = table.data.copy()
-        for k in ("f11", "f22"):
+        for k, ref in (("f11", "f11"), ("f22", "f22"), ("f23", "f22")):
             for side in ("left", "right"):
-                data[:, COLUMNS.index(f"{k}_{side}")] *= getattr(ct, k) / mean[k]
-        table = dataclasses.replace(table, data=data, source=f"{table.source}; f11, f22 at y = 0 "
-                                    "scaled to the vehicle file's")
+                data[:, COLUMNS.index(f"{k}_{side}")] *= getattr(ct, ref) / mean[ref]
+        table = dataclasses.replace(table, data=data, source=f"{table.source}; f11, f22 (and f23 "
+                                    "with f22) at y = 0 scaled to the vehicle file's")
         return ct, table
     # the linear twin takes the table's own creep coefficients at y = 0, so that the two differ
     # only by what is nonlinear

@@ -61,8 +61,14 @@ def wheelset_forces(tab, y0, dy, yrel, psi, yd, psid, spind, theta, m_roll, V, r
     b_r = span - b_l
     q_l = (W * (b_r + yrel) - m_roll) / span
     q_r = (W * (b_l - yrel) + m_roll) / span
-    # the wheelset's roll rate: the table's roll slope times the shift's rate
-    phid = roll_rate * (tab[i + 1, _ROLL] - tab[i, _ROLL]) / dy * yd
+    # the wheelset's roll rate: the table's roll slope times the shift's rate, the slope
+    # interpolated between the nodes' central differences (continuous in y, for Newton)
+    phid = 0.0
+    if roll_rate != 0.0:
+        lo, hi = max(i - 1, 0), min(i + 2, ny - 1)
+        s0 = (tab[i + 1, _ROLL] - tab[lo, _ROLL]) / ((i + 1 - lo) * dy)
+        s1 = (tab[hi, _ROLL] - tab[i, _ROLL]) / ((hi - i) * dy)
+        phid = roll_rate * (s0 + w * (s1 - s0)) * yd
     fy = 0.0
     mz = 0.0
     ty = 0.0
