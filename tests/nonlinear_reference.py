@@ -48,8 +48,8 @@ def wheel_rail_twin(table, yrel, psi, yd, psid, theta, V, mu, load, spind=0.0, r
     # the wheelset's weight at its centre, yrel from the track centre
     q_l, q_r = np.linalg.solve([[1.0, 1.0], [b["left"], -b["right"]]], [load, load * yrel])
     Q = {"left": float(q_l), "right": float(q_r)}
-    k = int(np.searchsorted(y, yrel)) - 1
-    slope = (table.column("roll")[k + 1] - table.column("roll")[k]) / (y[k + 1] - y[k])
+    # the roll's slope: the nodes' central differences, interpolated
+    slope = float(np.interp(yrel, y, np.gradient(table.column("roll"), y)))
     phid = slope * yd if roll_rate else 0.0
     fy_total, mz, ty, Y = 0.0, 0.0, 0.0, {}
     for side, s in (("left", 1.0), ("right", -1.0)):

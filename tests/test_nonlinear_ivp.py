@@ -124,7 +124,7 @@ def test_newmark_converges_to_radau_on_s1002_below_and_above_the_critical_speed(
     1e-10 is within 1e-8 of itself at rtol 1e-8 (measured 2e-8 to 1.1e-6 for rtol 1e-8 against
     1e-10; 6.4e-10 against 1e-11 for the bogie at 60 m/s), so the differences are Newmark's.
     Allowed: twice the error measured at dt = 0.125 ms, and the order measured less 0.25. (Figures
-    of the wheel loads with the weight's moment W y, ridesim 0.4; without it the errors were
+    of the wheel loads with the weight's moment W y, issue 30; without it the errors were
     2.4e-5 to 1.4e-4.)"""
     coach = _wheelset(s1002, speed) if model == "wheelset" else _bogie(s1002, speed)
     errs = _radau_errors(coach, 3e-3, 1.0, (1e-3, 1.25e-4))
@@ -154,7 +154,7 @@ def test_supercritical_hunting_on_a_cone_with_saturation(cone, cone_vc):
     And every force is homogeneous of degree one in (q, mu) on the cone (linear creep and springs,
     saturation a function of F / mu N) but for the wheel loads, which the weight's moment W y
     shifts by y / (2 b0) of W, so A is proportional to mu up to that: measured
-    A(0.15) / A(0.3) = 0.5 + 1.16e-5 (with constant loads, before ridesim 0.4: 0.5 - 4.3e-9)."""
+    A(0.15) / A(0.3) = 0.5 + 1.16e-5 (with constant loads, before issue 30: 0.5 - 4.3e-9)."""
     def amp(f, y0, friction=0.3, T=40.0):
         coach = _wheelset(cone, f * cone_vc, CONE_KY, CONE_KP, friction)
         return peak_amplitude(_free(coach, y0, T, 5e-4)[1].disp[0, 0])

@@ -157,8 +157,6 @@ def test_wheel_rail_forces_against_a_per_wheel_twin(s1002, state, mu, spind, rol
     moment W y in the wheel loads 3.6e-3 (the 6.9 mm state's Q_L), with r0 for r in the spin rate's
     creepage 1.5e-3, with the spin moment's sign flipped 1.0."""
     y, psi, yd, psid, theta = state
-    if roll_rate:
-        y += s1002.step / 3   # off the table's nodes, where the roll's slope jumps
     V = 40.0
     out = np.empty(8)
     assert kernel.wheelset_forces(s1002.data, float(s1002.y[0]), s1002.step, y, psi, yd, psid, spind,

@@ -6,10 +6,13 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 #: Column indices in the table (ridesim.nonlinear.wheelrail.COLUMNS).
 _R, _G, _B, _ROLL, _F11, _F22, _F23, _NREF = 0, 2, 4, 6, 7, 8, 9, 10
+#: Hertz's exponent of the creep coefficients' load dependence (the tables' default).
+_HERTZ = 2.0 / 3.0
 
 
 @njit(cache=True)
@@ -90,10 +93,17 @@ def wheelset_forces(tab, y0, dy, yrel, psi, yd, psid, spind, theta, m_roll, V, r
         sg = math.sin(g)
         n = q / cg
         if n_exp != 0.0:
-            scale = (n / n_ref) ** n_exp
+            x = n / n_ref
+            if n_exp == _HERTZ:   # Hertz: (a b) ~ N^(2/3), (a b)^(3/2) ~ N; cbrt is cheaper than pow
+                scale = np.cbrt(x)
+                scale *= scale
+                spin_scale = x
+            else:
+                scale = x ** n_exp
+                spin_scale = scale ** 1.5
             f11 *= scale
             f22 *= scale
-            f23 *= scale ** 1.5
+            f23 *= spin_scale
         xi_x = (r0 - r) / r0 - r * spind / V - sgn * b * psid / V
         xi_y = ((yd + r * phid) / V - psi) / cg
         xi_sp = (psid * cg - sgn * V / r0 * sg) / V

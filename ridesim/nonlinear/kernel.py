@@ -12,7 +12,8 @@ contact terms) plus the nonlinear forces f(q, q', u, u'):
   rule, the rule of average-acceleration Newmark).
 
 Each step solves for q''_{n+1} the residual of the average-acceleration Newmark scheme (beta = 1/4,
-gamma = 1/2, the linear kernel's default), by Newton iterations on the matrix
+gamma = 1/2, the linear kernel's default), from the acceleration extrapolated linearly from the
+last two steps, by Newton iterations on the matrix
 M + gamma dt (C + df/dq') + beta dt^2 (K + df/dq): the wheel-rail part of the Jacobian by forward
 differences in each wheelset's own lateral, yaw and their rates, the elements' exactly. The
 matrix is formed and factored at the first step and kept from step to step (the chord method) for
@@ -136,7 +137,8 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
     (r, p, nt), ``ext`` (r, PER_WHEELSET * 4 + n_elements + 4 + k, nt): per wheelset the shift
     relative to the track, Y_L, Y_R, Q_L, Q_R, then the element forces, then each wheelset's
     creep-force use, then the further accelerations ``Ge`` (k, n) q''; ``q_out`` (r, n, nt) or
-    (r, n, 0); ``status`` (r, 3): code, step of a failure, most Newton iterations in a step; the
+    (r, n, 0); ``status`` (r, 5): code, step of a failure, most Newton iterations in a step, all
+    iterations, Newton matrices formed; the
     final state of each run in ``d_end``, ``v_end`` (r, n), ``xs_end``, ``xds_end`` (r, n_dampers).
     """
     n_runs, m, nt = etas.shape
@@ -169,11 +171,14 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
     S0 = M + gamma * dt * C + beta * dt * dt * K   # the linear part of the Newton matrix
     dp, vp, an, dn, vn = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     keep = q_out.shape[2] > 0
+    bnz, nbz = _nonzeros(Ab)
+    dnz, ndz = _nonzeros(Ad)
     for r in range(n_runs):
         age = KEEP_STEPS   # steps since the Newton matrix was formed: form it at the first step
         d = d0[r].copy()
         v = v0[r].copy()
         a = np.zeros(n)
+        a_old = np.zeros(n)
         for e in range(nd):
             if rest:
                 # at rest, the initial deflection taken up by the damper
@@ -190,11 +195,11 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
             u = etas[r, :, step]
             ud = eta_dots[r, :, step]
             if step > 0:
-                # predictor: the old acceleration
+                # predictor: the acceleration extrapolated from the last two steps
                 for i in range(n):
                     dp[i] = d[i] + dt * v[i] + dt * dt * (0.5 - beta) * a[i]
                     vp[i] = v[i] + dt * (1.0 - gamma) * a[i]
-                    an[i] = a[i]
+                    an[i] = 2.0 * a[i] - a_old[i] if step > 1 else a[i]
                 # the linear residual's part that does not change within the step:
                 # M an + C vn + K dn - inputs = S0 an + (C vp + K dp - Kin u - Cin ud)
                 for i in range(n):
@@ -244,17 +249,19 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
                                     S[row, col] += gamma * dt * Jv[j, a1, b1]
                                     if b1 < 2:
                                         S[row, col] += beta * dt * dt * Jd[j, a1, b1]
-                        for e in range(Ab.shape[0]):
+                        for e in range(Ab.shape[0]):   # rank-one terms, on the rows' nonzeros
                             if jac_el[e] != 0.0:
-                                for i in range(n):
-                                    for k in range(n):
-                                        S[i, k] += beta * dt * dt * jac_el[e] * Ab[e, i] * Ab[e, k]
+                                c = beta * dt * dt * jac_el[e]
+                                for i in bnz[e, :nbz[e]]:
+                                    for k in bnz[e, :nbz[e]]:
+                                        S[i, k] += c * Ab[e, i] * Ab[e, k]
                         for e in range(nd):
                             c = beta * dt * dt * jac_el[Ab.shape[0] + e]
-                            for i in range(n):
-                                for k in range(n):
+                            for i in dnz[e, :ndz[e]]:
+                                for k in dnz[e, :ndz[e]]:
                                     S[i, k] += c * Ad[e, i] * Ad[e, k]
                         lu_factor(S, piv)
+                        status[r, 4] += 1
                         fresh = False
                         age = 0
                     lu_solve(S, piv, res)
@@ -278,9 +285,11 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
                 if status[r, 0] != OK:
                     break
                 most = max(most, it)
+                status[r, 3] += it
                 # a step that needed more than SLOW iterations forms the matrix at the next
                 age = KEEP_STEPS if it > SLOW else age + 1
                 for i in range(n):
+                    a_old[i] = a[i]
                     a[i] = an[i]
                     d[i] = dn[i]
                     v[i] = vn[i]
@@ -334,6 +343,19 @@ def nonlinear_batch(M, C, K, Kin, Cin, G, Ge, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy
         for e in range(nd):
             xs_end[r, e] = xs[e]
             xds_end[r, e] = xds[e]
+
+
+@njit(cache=True)
+def _nonzeros(A):
+    """Each row's nonzero columns (padded) and their count."""
+    idx = np.zeros((A.shape[0], A.shape[1]), dtype=np.int64)
+    cnt = np.zeros(A.shape[0], dtype=np.int64)
+    for e in range(A.shape[0]):
+        for k in range(A.shape[1]):
+            if A[e, k] != 0.0:
+                idx[e, cnt[e]] = k
+                cnt[e] += 1
+    return idx, cnt
 
 
 @njit(cache=True)

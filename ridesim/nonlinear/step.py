@@ -31,6 +31,7 @@ class NonlinearResponse:
     iterations: np.ndarray | None = None        #: (r,) most Newton iterations in a step
     final: list = field(default_factory=list)   #: each run's last state (CoachState)
     spin: np.ndarray | None = None              #: (r, 4, nt) wheelset rotation perturbations [rad], kept with q
+    newton: np.ndarray | None = None            #: (r, 2) all Newton iterations, Newton matrices formed
 
 
 def history_layout(coach) -> list[tuple[str, slice, str, str]]:
@@ -185,7 +186,7 @@ def step_coach(coach, etas, eta_dots, dt: float, outputs, keep_states: bool = Fa
     acc = np.zeros((r, G.shape[0], nt))
     dis = np.zeros_like(acc)
     q = np.zeros((r, N, nt if keep_states else 0))
-    status = np.zeros((r, 3), dtype=np.int64)
+    status = np.zeros((r, 5), dtype=np.int64)
     d_end, v_end = np.zeros((r, N)), np.zeros((r, N))
     xs_end, xds_end = np.zeros((r, max(nd, 1))), np.zeros((r, max(nd, 1)))
     t = coach.table
@@ -215,4 +216,5 @@ def step_coach(coach, etas, eta_dots, dt: float, outputs, keep_states: bool = Fa
                         damper_xd=xds_end[i, :nd].copy()) for i in range(r)]
     return NonlinearResponse(acc=acc, disp=dis, q=q[:, :n, :] if keep_states else None, extra=extra,
                              iterations=status[:, 2].copy(), final=final,
+                             newton=status[:, 3:].copy(),
                              spin=q[:, n:, :] if keep_states else None)
