@@ -384,7 +384,7 @@ def plot_bifurcation(diagram, path=None, title: str = "", ax=None):
                    label=f"linear, Maxwell yaw dampers {diagram.linear_maxwell * 3.6:.0f} km/h")
     ax.set_ylim(0.0, top * 1.05)
     ax.set_xlabel("speed [km/h]")
-    ax.set_ylabel("leading wheelset: half peak-to-peak shift [mm]")
+    ax.set_ylabel("wheelset moving most: half peak-to-peak shift [mm]")
     mu = "no saturation" if np.isinf(diagram.friction) else f"mu = {diagram.friction:g}"
     ax.set_title(title or f"{diagram.table_source}, {mu}", fontsize=9)
     ax.legend(fontsize=7)

@@ -1,20 +1,23 @@
 """Nonlinear stability of the presets: bifurcation diagrams and nonlinear against linear critical speeds.
 
-Run:  python3 validation/nonlinear_stability.py        (about 4 minutes on one core)
+Run:  python3 validation/nonlinear_stability.py        (about 2 minutes on one core)
 
 For manchester-benchmark on S1002 / 60E1 at 1:40 (1435 mm, flange backs 1360 mm) and lhb-tare on its
 stated pair, S1002 / 60E1 at 1:20 (1676 mm, 1600 mm; the vehicle file's profile keys), at the default
 friction 0.3:
 
-- the bifurcation diagram (ridesim.nonlinear.bifurcation: 6 mm pulse stepping down, 0.5 mm stepping
-  up, 15 s runs) and the nonlinear critical speed, beside the linear critical speed at the table's
+- the bifurcation diagram (ridesim.nonlinear.bifurcation, by continuation: a 6 mm pulse at the top
+  speed, each lower speed continued from the last one's final state for 10 s, the fold bisected
+  continuing from the lowest hunting state; a 0.5 mm pulse at each speed stepping up) and the
+  nonlinear critical speed (the fold), beside the linear critical speed at the table's
   equivalent conicity (3 mm) and, for lhb-tare, the linear one with its yaw dampers as Maxwell
   elements;
 - what makes them differ, one model feature at a time: the equivalent conicity against amplitude
   (the profiles' nonlinear Delta r) and the linear critical speed at each; the nonlinear critical
-  speed without saturation (friction inf); for lhb-tare without the dampers' blow-off, and with pure
-  dampers (no series stiffness), as the linear model has them; and what the criterion's choices do
-  (runs of 25 s, a 4 mm pulse);
+  speed with the wheelsets held at V / r0 (no spin, the model before issue 30), with the roll rate
+  in the creepage, without saturation (friction inf); for lhb-tare without the dampers' blow-off,
+  and with pure dampers (no series stiffness), as the linear model has them; and what the
+  method's choices do (continued runs of 20 s, a 4 mm pulse);
 
 and writes validation/figures/nonlinear_stability.png. validation/README.md and
 docs/nonlinear-stability.md quote these numbers.
@@ -90,8 +93,11 @@ def study(name):
         vc = critical_speed(v, dataclasses.replace(ct, conicity=lam), v_min=5.0, v_max=160.0,
                             step=2.0).speed_kmh
         print(f"    A = {a:3.1f} mm: lambda_e = {lam:.4f}, V_lin = {_kmh(vc)} km/h")
-    variants = [("no saturation (friction inf)", v, math.inf, {}),
-                ("runs of 25 s instead of 15 s", v, 0.3, {"duration": 25.0}),
+    variants = [("wheelsets held at V / r0 (no spin, as before issue 30)", v, 0.3,
+                 {"coach_options": {"spin": False}}),
+                ("the roll rate in the lateral creepage", v, 0.3, {"coach_options": {"roll_rate": True}}),
+                ("no saturation (friction inf)", v, math.inf, {}),
+                ("continued runs of 20 s instead of 10 s", v, 0.3, {"duration": 20.0}),
                 ("a 4 mm pulse instead of 6 mm", v, 0.3, {"large": 4e-3})]
     if "yaw_damper_blow_off_force" in (v.lateral.nonlinear or {}):
         variants.append(("yaw dampers without blow-off", _without(v, "yaw_damper_blow_off_force"),

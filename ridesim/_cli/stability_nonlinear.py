@@ -12,7 +12,7 @@ LOWEST, COUNT, DEFAULT_TOP, MAX_KMH, MAX_SPEEDS = 40.0, 12, 400.0, 600.0, 40
 
 #: Columns of ``--csv``: one row per run.
 CSV_COLUMNS = ("branch", "vehicle", "load", "contact_source", "equivalent_conicity", "friction",
-               "speed_kmh", "start", "disturbance_mm", "duration_s", "amplitude_mm",
+               "speed_kmh", "start", "disturbance_mm", "duration_s", "wheelset", "amplitude_mm",
                "cycle_amplitude_mm", "decay_rate_per_s", "frequency_hz", "outcome", "hunting",
                "stability_frequency_hz", "sum_y_rms_max_kn", "sum_y_rms_limit_kn",
                "frame_acc_rms_max", "frame_acc_rms_limit", "window_covered", "stable",

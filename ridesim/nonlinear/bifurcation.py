@@ -24,8 +24,10 @@ can start from the final state of another (:class:`ridesim.nonlinear.step.CoachS
 - **up-branch**: each speed afresh from a small pulse (``small`` = 0.5 mm), stepping up; the
   lowest speed at which it hunts is the onset of a small disturbance, near the Hopf point.
 
-**Classification of a run** (:func:`classify`) by the leading wheelset's lateral shift relative to
-the track over the run after its transient (after the pulse has left the last wheelset, or after
+**Classification of a run** (:func:`classify`) by the lateral shift relative to the track of the
+wheelset that moves most in the last window (the leading one, or a trailing bogie's that still
+hunts when the leading bogie's motion has died, as on DYTSI's Cooperrider car near its fold) over
+the run after its transient (after the pulse has left the last wheelset, or after
 :data:`TRANSIENT` s of a continued run), cut into three equal windows (at least :data:`MIN_WINDOW`
 s each), A_k half the peak-to-peak of window k:
 
@@ -79,7 +81,7 @@ CYCLE_SHARE = 0.5
 FAST_DECAY = 0.1
 #: Simulated time [s] of a run from a pulse, of a continued run, the transient left out of a
 #: continued run, and the shortest of the three windows [s].
-FIRST_DURATION, DURATION, TRANSIENT, MIN_WINDOW = 15.0, 10.0, 1.0, 3.0
+FIRST_DURATION, DURATION, TRANSIENT, MIN_WINDOW = 15.0, 10.0, 1.0, 2.0
 #: The time step [s]; continuations of a slowly decaying run; reruns at half the step after a
 #: failed Newton step.
 DT, EXTENSIONS, RETRIES = 1e-3, 2, 1
@@ -94,7 +96,7 @@ class BranchPoint:
 
     speed: float            #: [m/s]
     disturbance: float      #: amplitude of the alignment pulse [m]; 0 for a run continued from a state
-    amplitude: float        #: half peak-to-peak shift of the leading wheelset, last window [m]; nan if it left the table
+    amplitude: float        #: half peak-to-peak shift of the wheelset that moves most, last window [m]; nan if it left the table
     decay_rate: float       #: rho [1/s] (module docstring; < 0 decays); inf when it left the table
     frequency: float        #: from the zero crossings of the last window [Hz]
     outcome: str            #: "steady", "growing", "decays", "left the table" or "not converged"
@@ -104,6 +106,7 @@ class BranchPoint:
     duration: float = 0.0    #: simulated time [s], continuations included
     start: str = ""          #: "pulse" or "continued from V km/h"
     state: object = None     #: its final ridesim.nonlinear.step.CoachState (None if it left the table)
+    wheelset: int = 1        #: the wheelset measured: the one whose last window moves most
 
     @property
     def hunting(self) -> bool:
@@ -117,7 +120,8 @@ class BranchPoint:
                 "start": self.start, "amplitude_mm": num(self.amplitude, 1e3),
                 "decay_rate_per_s": num(self.decay_rate), "frequency_hz": num(self.frequency),
                 "cycle_amplitude_mm": num(self.cycle, 1e3), "outcome": self.outcome,
-                "hunting": self.hunting, "dt_s": float(self.dt), "duration_s": float(self.duration),
+                "hunting": self.hunting, "wheelset": self.wheelset, "dt_s": float(self.dt),
+                "duration_s": float(self.duration),
                 "en14363": self.stability}
 
 
@@ -289,7 +293,7 @@ def run_point(vehicle, speed: float, disturbance: float, contact, table, frictio
     total += duration
     while True:
         one = {k: dict(h, data=h["data"][0]) for k, h in res.extra.items()}
-        amp, rate, cycle, freq = decay(one["wheelset_shift"]["data"][0], dt, begin)
+        amp, rate, cycle, freq, lead = _largest(one["wheelset_shift"]["data"], dt, begin)
         outcome = classify(amp, rate, cycle, freq)
         if outcome != "slow" or extensions <= 0:
             break
@@ -313,7 +317,15 @@ def run_point(vehicle, speed: float, disturbance: float, contact, table, frictio
                 "frame_acc_rms_max", "frame_acc_rms_limit", "window_covered", "stable")
         stability = {k: q[k] for k in keys}
     return BranchPoint(speed, disturbance, amp, rate, freq, outcome, stability, cycle, dt, total,
-                       start, res.final[0])
+                       start, res.final[0], lead)
+
+
+def _largest(shifts, dt, begin):
+    """:func:`decay` of the wheelset whose last window moves most (one bogie can hunt while the
+    other's motion has died), with its number (1: the leading wheelset)."""
+    measures = [decay(s, dt, begin) for s in shifts]
+    k = int(np.argmax([m[0] for m in measures]))
+    return (*measures[k], k + 1)
 
 
 def maxwell_critical_speed(vehicle, contact, table, v_min: float, v_max: float,
