@@ -11,7 +11,8 @@ rear bogie. In one process:
 
 1. the linear kernel, ``integrate.newmark_batch`` on the coach's linear twin (the same suspension
    on the table's linearisation, initial="static"), same inputs, same outputs;
-2. the nonlinear kernel, ``nonlinear.step.step_coach``;
+2. the nonlinear kernel, ``nonlinear.step.step_coach``, with the wheelsets' spin (the default) and
+   with them held at V / r0 (``build_coach(spin=False)``, the coach before issue 30);
 3. ``scipy.integrate.solve_ivp`` (Radau, rtol 1e-8) on the first-order form of the same nonlinear
    model (the kernel's wheel-rail force function, bump stops, the yaw dampers' internal
    displacement as two more states; inputs as cubic Hermite splines of the sampled values and
@@ -61,20 +62,24 @@ def _damper_velocity(F, c1, f_bo, c2):
 @njit(cache=False)
 def coach_rhs(z, u, ud, M_inv, C, K, Kin, Cin, wsi, Pq, Pqd, Pu, Pud, tab, y0, dy, V, r0, mu, W,
               n_exp, Ab, gap, kb, Ad, mult, ks, c1, fbo, c2):
-    """z = (q, q', x_dampers): the nonlinear coach's equations of motion in first-order form."""
+    """z = (q, q', x_dampers): the nonlinear coach's equations of motion in first-order form, q with
+    the wheelsets' spin coordinates (ridesim.nonlinear.step.kernel_arrays)."""
     n = C.shape[0]
     q, v = z[:n], z[n:2 * n]
     rhs = Kin @ u + Cin @ ud - C @ np.ascontiguousarray(v) - K @ np.ascontiguousarray(q)
-    out = np.empty(7)
+    out = np.empty(8)
     for j in range(wsi.shape[0]):
-        iy, ip, uy, ut = wsi[j, 0], wsi[j, 1], wsi[j, 2], wsi[j, 3]
+        iy, ip, uy, ut, isp = wsi[j, 0], wsi[j, 1], wsi[j, 2], wsi[j, 3], wsi[j, 4]
         m_roll = Pq[j] @ q + Pqd[j] @ v - Pu[j] @ u - Pud[j] @ ud
-        if not wheelset_forces(tab, y0, dy, q[iy] - u[uy], q[ip], v[iy], v[ip], u[ut], m_roll, V,
-                               r0, mu, W, n_exp, out):
+        spind = v[isp] if isp >= 0 else 0.0
+        if not wheelset_forces(tab, y0, dy, q[iy] - u[uy], q[ip], v[iy], v[ip], spind, u[ut], m_roll,
+                               V, r0, mu, W, n_exp, 0.0, out):
             rhs[:] = np.nan
             break
         rhs[iy] += out[0]
         rhs[ip] += out[1]
+        if isp >= 0:
+            rhs[isp] += out[7]
     for e in range(Ab.shape[0]):
         s = Ab[e] @ q
         F = kb[e] * (s - gap[e]) if s > gap[e] else (kb[e] * (s + gap[e]) if s < -gap[e] else 0.0)
@@ -101,14 +106,19 @@ def radau(coach, inputs, G, span, rtol=1e-8):
     eta, eta_dot = inputs.eta[:, :nt], inputs.eta_dot[:, :nt]
     spline = CubicHermiteSpline(times, eta, eta_dot, axis=1)
     rate = spline.derivative()
-    Ad, mult, ks, c1, fbo, c2 = coach.dampers
-    Ab, gap, kb = coach.bump
+    from ridesim.nonlinear.step import kernel_arrays
+
+    ka = kernel_arrays(coach)
+    _, mult, ks, c1, fbo, c2 = coach.dampers
+    _, gap, kb = coach.bump
+    Ab, Ad = ka["Ab"], ka["Ad"]
     c = np.ascontiguousarray
-    args = (np.linalg.inv(s.M), c(s.C), c(s.K), c(s.Kin), c(s.Cin), coach.wsi, *map(c, coach.probes),
+    args = (np.linalg.inv(ka["M"]), ka["C"], ka["K"], ka["Kin"], ka["Cin"], ka["wsi"], *ka["probes"],
             c(t.data), float(t.y[0]), t.step, coach.speed, t.rolling_radius, coach.friction,
             coach.wheelset_load, coach.load_exponent, c(Ab), c(gap), c(kb), c(Ad), c(mult), c(ks),
             c(c1), c(fbo), c(c2))
-    q0 = np.linalg.solve(coach.linear.K, coach.linear.Kin @ eta[:, 0])
+    q0 = np.zeros(ka["n_kernel"])
+    q0[:s.n_dof] = np.linalg.solve(coach.linear.K, coach.linear.Kin @ eta[:, 0])
     z0 = np.concatenate([q0, np.zeros_like(q0), Ad @ q0])
 
     def fun(tt, z):
@@ -160,21 +170,29 @@ def main():
         return newmark_batch(linear, eta[:, :, :n_steps], eta_dot[:, :, :n_steps], DT, outputs=G,
                              initial="static", disp_vel=True, check_dt=False)
 
-    def nonlin(n_steps=nt, dt=DT):
-        return step_coach(coach, eta[:, :, :n_steps], eta_dot[:, :, :n_steps], dt, G)
+    def nonlin(n_steps=nt, dt=DT, c=coach):
+        return step_coach(c, eta[:, :, :n_steps], eta_dot[:, :, :n_steps], dt, G)
 
+    held = build_coach(vehicle, V, friction=0.3, contact=contact, table=table, spin=False)
     lin(100)
     nonlin(100)
+    nonlin(100, c=held)
     ref, t_lin = best_of(lin)
     res, t_nl = best_of(nonlin)
+    res0, t_nl0 = best_of(lambda: nonlin(c=held))
     start = int(round(SETTLE / DT))
     rms = np.sqrt(np.mean(ref.acc[0, :, start:] ** 2, axis=1))
     diff = np.sqrt(np.mean((res.acc[0, :, start:] - ref.acc[0, :, start:]) ** 2, axis=1)) / rms
     print("\n| method | span s | wall s | us per step | x linear kernel |")
     print("|---|---|---|---|---|")
     print(f"| linear kernel (newmark_batch) | {nt * DT:.0f} | {t_lin:.3f} | {t_lin / nt * 1e6:.2f} | 1.0 |")
-    print(f"| nonlinear kernel (step_coach) | {nt * DT:.0f} | {t_nl:.3f} | {t_nl / nt * 1e6:.2f} | "
-          f"{t_nl / t_lin:.2f} |")
+    print(f"| nonlinear kernel (step_coach), wheelset spin | {nt * DT:.0f} | {t_nl:.3f} | "
+          f"{t_nl / nt * 1e6:.2f} | {t_nl / t_lin:.2f} |")
+    print(f"| nonlinear kernel, wheelsets held at V / r0 | {nt * DT:.0f} | {t_nl0:.3f} | "
+          f"{t_nl0 / nt * 1e6:.2f} | {t_nl0 / t_lin:.2f} |")
+    for label, r in (("spin", res), ("held", res0)):
+        print(f"Newton, {label}: {r.newton[0, 0] / nt:.2f} iterations and {r.newton[0, 1] / nt:.2f} "
+              f"matrices formed per step, at most {int(r.iterations[0])} iterations")
     print(f"\nnonlinear against linear twin, rms body acceleration after settling: "
           f"{', '.join(f'{r:.3f}' for r in rms)} m/s^2 (linear); rms difference / rms "
           f"{', '.join(f'{d:.3f}' for d in diff)}; most Newton iterations in a step: "

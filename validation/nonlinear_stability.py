@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import textwrap
 import time
 from pathlib import Path
 
@@ -119,7 +120,8 @@ def main():
     fig, axes = plt.subplots(1, 2, figsize=(14.0, 5.0))
     for ax, (name, res) in zip(axes, results.items()):
         b = res["main"]
-        b.plot(title=f"{name}, mu = 0.3\n{b.table_source.replace('profiles: ', '')}", ax=ax)
+        source = textwrap.fill(b.table_source.replace("profiles: ", ""), 70)
+        b.plot(title=f"{name}, mu = 0.3\n{source}", ax=ax)
     fig.tight_layout()
     FIGURES.mkdir(exist_ok=True)
     path = FIGURES / "nonlinear_stability.png"

@@ -3,7 +3,8 @@ continuation.
 
 **Definition.** The nonlinear critical speed is the lowest speed at which a hunting solution (a
 limit cycle, or a motion that grows to the flange) exists: the fold of the periodic branch
-(True 1999; Bigoni, True and Engsig-Karup 2014, whose DYTSI traces it so). Below it every motion
+(H. True, Vehicle System Dynamics 31, 1999, recalled; Bigoni, True and Engsig-Karup 2014, whose
+DYTSI traces it so). Below it every motion
 decays; between it and the linear critical speed (the Hopf point, where the centred running loses
 its stability) a large disturbance hunts and a small one dies out when the branch is subcritical.
 
