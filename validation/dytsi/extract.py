@@ -1,0 +1,225 @@
+"""Extract small reference tables from DYTSI's output text files.
+
+This script only reads what DYTSI wrote (``<OutputFolder>/<TestName>/output.dat``
+and ``<OutputFolder>/<TestName>/Jacobians/jac-N.dat``); it neither builds nor runs
+DYTSI. Usage::
+
+    python extract.py linear  RUN_DIR  OUT_PREFIX      # eigenvalues of the stored Jacobians
+    python extract.py branch  RUN_DIR [RUN_DIR ...] --window 3 --out FILE.csv
+    python extract.py state   RUN_DIR                  # last stored state, for a continuation
+
+``output.dat`` (tab separated, first line a quoted header) holds, per stored time,
+``Index Time TimeStep V R Phi_se`` and then, per component in the order car body,
+leading bogie frame, trailing bogie frame, wheelsets 1..4, its states followed by
+force diagnostics (CONN-*, GRAV-*, CENT-*, C-*, N-*). The 66 states (the same order as
+the rows/columns of the Jacobians) are the header entries whose field after ``::``
+is one of Y, YDOT, Z, ZDOT, PHI, PHIDOT, CHI, CHIDOT, PSI, PSIDOT, BETA
+(PHI roll, CHI pitch, PSI yaw, BETA the wheelset's spin perturbation).
+"""
+import argparse
+import glob
+import os
+import re
+import sys
+
+import numpy as np
+
+STATE_FIELDS = ("Y", "YDOT", "Z", "ZDOT", "PHI", "PHIDOT", "CHI", "CHIDOT", "PSI", "PSIDOT", "BETA")
+LATERAL_FIELDS = ("Y", "YDOT", "PHI", "PHIDOT", "PSI", "PSIDOT", "BETA")
+SHORT = {
+    "Car Body[ID 0]": "CB",
+    "Leading Bogie Frame[ID 1]": "BF1",
+    "Trailing Bogie Frame[ID 2]": "BF2",
+    "Leading Bogie - Leading Wheelset[ID 3]": "WS1",
+    "Leading Bogie - Trailing Wheelset[ID 4]": "WS2",
+    "Trailing Bogie - Leading Wheelset[ID 5]": "WS3",
+    "Trailing Bogie - Trailing Wheelset[ID 6]": "WS4",
+}
+
+
+def read_header(path):
+    with open(path) as f:
+        line = f.readline()
+    return [h.strip().strip('"') for h in line.rstrip("\n").split("\t") if h.strip()]
+
+
+def state_names(header):
+    out = []
+    for h in header:
+        if "::" not in h:
+            continue
+        comp, field = h.split("::", 1)
+        if comp in SHORT and field in STATE_FIELDS:
+            out.append(SHORT[comp] + "." + field)
+    return out
+
+
+def load_output(run_dir):
+    path = os.path.join(run_dir, "output.dat")
+    header = read_header(path)
+    data = np.loadtxt(path, skiprows=1, usecols=range(len(header)))
+    return header, data
+
+
+# ---------------------------------------------------------------- linear
+
+def lateral_modes(J, names):
+    """Eigenvalues of J with imag >= 0 and their lateral share and dominant states."""
+    w, V = np.linalg.eig(J)
+    lat = np.array([n.split(".")[1] in LATERAL_FIELDS for n in names])
+    pos = np.array([not n.endswith("DOT") for n in names])
+    rows = []
+    for i in range(len(w)):
+        if w[i].imag < 0:
+            continue
+        v = V[:, i]
+        share = np.linalg.norm(v[lat]) ** 2 / np.linalg.norm(v) ** 2
+        a = np.abs(v) * pos
+        a = a / a.max()
+        top = np.argsort(-a)[:3]
+        dom = " ".join("%s:%.2f" % (names[t], a[t]) for t in top)
+        rows.append((w[i], share, dom))
+    return rows
+
+
+def cmd_linear(args):
+    header, data = load_output(args.run_dir)
+    names = state_names(header)
+    assert len(names) == 66, len(names)
+    speeds = list(dict.fromkeys(np.round(data[:, header.index("ExternalComponents::V")], 6)))
+    jacs = sorted(glob.glob(os.path.join(args.run_dir, "Jacobians", "jac-*.dat")),
+                  key=lambda p: int(re.findall(r"jac-(\d+)", p)[0]))
+    per = len(jacs) // len(speeds)
+    assert per * len(speeds) == len(jacs), (len(jacs), len(speeds))
+    # per speed DYTSI wrote `per` Jacobians, in order; take the first (t ~ JacStoreFrequency)
+    lines = ["speed_m_s,max_real_lateral_osc_1_s,freq_Hz,damping_ratio,dominant_states"]
+    crit = []
+    for k, v in enumerate(speeds):
+        J = np.loadtxt(jacs[k * per])
+        rows = [r for r in lateral_modes(J, names) if r[1] > 0.9 and 1.0 < r[0].imag / (2 * np.pi) < 20.0]
+        best = max(rows, key=lambda r: r[0].real)
+        lam = best[0]
+        zeta = -lam.real / abs(lam)
+        lines.append("%.3f,%.6f,%.5f,%.6f,%s" % (v, lam.real, lam.imag / 2 / np.pi, zeta, best[2]))
+        crit.append((v, lam.real, lam.imag / 2 / np.pi))
+    with open(args.out_prefix + "_leastdamped.csv", "w") as f:
+        f.write("\n".join(lines) + "\n")
+    crit = np.array(crit)
+    for i in range(len(crit) - 1):
+        if crit[i, 1] < 0 <= crit[i + 1, 1]:
+            v0, r0, f0 = crit[i]
+            v1, r1, f1 = crit[i + 1]
+            vc = v0 + (v1 - v0) * (-r0) / (r1 - r0)
+            fc = f0 + (f1 - f0) * (vc - v0) / (v1 - v0)
+            print("linear critical speed %.3f m/s, frequency %.4f Hz" % (vc, fc))
+    if args.full is not None:
+        k = [i for i, v in enumerate(speeds) if abs(v - args.full) < 1e-6][0]
+        J = np.loadtxt(jacs[k * per])
+        rows = lateral_modes(J, names)
+        rows.sort(key=lambda r: -r[0].real)
+        out = ["real_1_s,imag_rad_s,freq_Hz,damping_ratio,lateral_share,dominant_states(|position| normalised; m and rad mixed)"]
+        for lam, share, dom in rows:
+            zeta = -lam.real / abs(lam) if abs(lam) > 0 else 0.0
+            out.append("%.6f,%.6f,%.5f,%.6f,%.3f,%s" % (lam.real, lam.imag, lam.imag / 2 / np.pi, zeta, share, dom))
+        with open(args.out_prefix + "_eig_%g.csv" % args.full, "w") as f:
+            f.write("\n".join(out) + "\n")
+
+
+# ---------------------------------------------------------------- branch
+
+def cycle_stats(t, y, window):
+    """Half peak-to-peak, zero-crossing frequency and steadiness over the last `window` s."""
+    m = t >= t[-1] - window
+    tt, yy = t[m], y[m]
+    amp = 0.5 * (yy.max() - yy.min())
+    yc = yy - 0.5 * (yy.max() + yy.min())
+    s = np.sign(yc)
+    idx = np.where((s[:-1] < 0) & (s[1:] >= 0))[0]
+    # linear interpolation of the upward crossings
+    tc = tt[idx] - yc[idx] * (tt[idx + 1] - tt[idx]) / (yc[idx + 1] - yc[idx])
+    freq = (len(tc) - 1) / (tc[-1] - tc[0]) if len(tc) >= 3 else float("nan")
+    # steadiness: amplitude in the first vs second half of the window
+    half = tt[0] + 0.5 * (tt[-1] - tt[0])
+    a1 = 0.5 * np.ptp(yy[tt < half])
+    a2 = 0.5 * np.ptp(yy[tt >= half])
+    ratio = a2 / a1 if a1 > 0 else float("nan")
+    # mean over a whole number of periods (first to last upward crossing)
+    if len(tc) >= 2:
+        mm = (tt >= tc[0]) & (tt <= tc[-1])
+        mean = np.trapezoid(yy[mm], tt[mm]) / (tt[mm][-1] - tt[mm][0])
+    else:
+        mean = yy.mean()
+    return amp, freq, ratio, mean
+
+
+def cmd_branch(args):
+    out = ["run,speed_m_s,t_end_s,amp_ws1_y_mm,freq_Hz,amp_ratio_2nd_to_1st_half,mean_ws1_y_mm,max_ws1_y_mm,min_ws1_y_mm,amp_ws1_yaw_mrad,amp_bf1_y_mm,max_abs_ws1_y_whole_run_mm,steady"]
+    for run in args.run_dirs:
+        header, data = load_output(run)
+        iV = header.index("ExternalComponents::V")
+        it = header.index("Time")
+        iy = header.index("Leading Bogie - Leading Wheelset[ID 3]::Y")
+        ipsi = header.index("Leading Bogie - Leading Wheelset[ID 3]::PSI")
+        ib = header.index("Leading Bogie Frame[ID 1]::Y")
+        V = data[:, iV]
+        I = data[:, header.index("Index")]
+        # one block per simulation (Index column); with type="first" the first block also
+        # holds the initial state stored before the loop
+        starts = [0] + [i for i in range(1, len(I)) if I[i] != I[i - 1]] + [len(I)]
+        for a, b in zip(starts[:-1], starts[1:]):
+            blk = data[a:b]
+            t = blk[:, it]
+            # drop repeated time stamps (DYTSI stores the last step twice)
+            keep = np.concatenate([[True], np.diff(t) > 0])
+            blk, t = blk[keep], t[keep]
+            y = blk[:, iy]
+            amp, f, ratio, mean = cycle_stats(t, y, args.window)
+            ampp, _, _, _ = cycle_stats(t, blk[:, ipsi], args.window)
+            ampb, _, _, _ = cycle_stats(t, blk[:, ib], args.window)
+            steady = "yes" if (amp > 1e-4 and abs(ratio - 1) < 0.02) else ("decaying" if ratio < 1 else "growing")
+            if amp < 1e-6:
+                steady = "centred"
+            win = t >= t[-1] - args.window
+            out.append("%s,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s" % (
+                os.path.basename(os.path.normpath(run)), V[a], t[-1], amp * 1e3, f, ratio, mean * 1e3,
+                y[win].max() * 1e3, y[win].min() * 1e3,
+                ampp * 1e3, ampb * 1e3, np.abs(y).max() * 1e3, steady))
+    text = "\n".join(out) + "\n"
+    if args.out:
+        with open(args.out, "w") as f:
+            f.write(text)
+    sys.stdout.write(text)
+
+
+def cmd_state(args):
+    header, data = load_output(args.run_dir)
+    names = state_names(header)
+    cols = [i for i, h in enumerate(header) if "::" in h and h.split("::")[0] in SHORT
+            and h.split("::")[1] in STATE_FIELDS]
+    last = data[-1]
+    for n, c in zip(names, cols):
+        print("%s %.10e" % (n, last[c]))
+
+
+def main():
+    p = argparse.ArgumentParser()
+    sub = p.add_subparsers(dest="cmd", required=True)
+    a = sub.add_parser("linear")
+    a.add_argument("run_dir")
+    a.add_argument("out_prefix")
+    a.add_argument("--full", type=float, default=None, help="also list all lateral eigenvalues at this speed")
+    a.set_defaults(func=cmd_linear)
+    b = sub.add_parser("branch")
+    b.add_argument("run_dirs", nargs="+")
+    b.add_argument("--window", type=float, default=3.0)
+    b.add_argument("--out", default=None)
+    b.set_defaults(func=cmd_branch)
+    c = sub.add_parser("state")
+    c.add_argument("run_dir")
+    c.set_defaults(func=cmd_state)
+    args = p.parse_args()
+    args.func(args)
+
+
+if __name__ == "__main__":
+    main()
