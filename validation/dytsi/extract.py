@@ -26,6 +26,8 @@ import numpy as np
 
 STATE_FIELDS = ("Y", "YDOT", "Z", "ZDOT", "PHI", "PHIDOT", "CHI", "CHIDOT", "PSI", "PSIDOT", "BETA")
 LATERAL_FIELDS = ("Y", "YDOT", "PHI", "PHIDOT", "PSI", "PSIDOT", "BETA")
+SHAPE_STATES = ["CB.Y", "CB.PHI", "CB.PSI", "BF1.Y", "BF1.PHI", "BF1.PSI", "BF2.Y", "BF2.PHI", "BF2.PSI",
+                "WS1.Y", "WS1.PSI", "WS2.Y", "WS3.Y", "WS3.PSI", "WS4.Y"]
 SHORT = {
     "Car Body[ID 0]": "CB",
     "Leading Bogie Frame[ID 1]": "BF1",
@@ -78,7 +80,12 @@ def lateral_modes(J, names):
         a = a / a.max()
         top = np.argsort(-a)[:3]
         dom = " ".join("%s:%.2f" % (names[t], a[t]) for t in top)
-        rows.append((w[i], share, dom))
+        # shape over a fixed list, relative (amplitude@phase in degrees) to its largest entry
+        idx = [names.index(n) for n in SHAPE_STATES]
+        ref = v[idx][np.argmax(np.abs(v[idx]))]
+        shape = " ".join("%s=%.2f@%+.0f" % (n, abs(v[j] / ref), np.degrees(np.angle(v[j] / ref)))
+                         for n, j in zip(SHAPE_STATES, idx))
+        rows.append((w[i], share, dom + " | " + shape))
     return rows
 
 
@@ -92,32 +99,36 @@ def cmd_linear(args):
     per = len(jacs) // len(speeds)
     assert per * len(speeds) == len(jacs), (len(jacs), len(speeds))
     # per speed DYTSI wrote `per` Jacobians, in order; take the first (t ~ JacStoreFrequency)
-    lines = ["speed_m_s,max_real_lateral_osc_1_s,freq_Hz,damping_ratio,dominant_states"]
+    lines = ["speed_m_s,max_real_lateral_osc_1_s,freq_Hz,damping_ratio,"
+             "second_real_1_s,second_freq_Hz,dominant_states_and_shape_of_least_damped"]
     crit = []
     for k, v in enumerate(speeds):
         J = np.loadtxt(jacs[k * per])
         rows = [r for r in lateral_modes(J, names) if r[1] > 0.9 and 1.0 < r[0].imag / (2 * np.pi) < 20.0]
-        best = max(rows, key=lambda r: r[0].real)
+        rows.sort(key=lambda r: -r[0].real)
+        best, second = rows[0], rows[1]
         lam = best[0]
         zeta = -lam.real / abs(lam)
-        lines.append("%.3f,%.6f,%.5f,%.6f,%s" % (v, lam.real, lam.imag / 2 / np.pi, zeta, best[2]))
-        crit.append((v, lam.real, lam.imag / 2 / np.pi))
+        lines.append("%.3f,%.6f,%.5f,%.6f,%.6f,%.5f,%s" % (v, lam.real, lam.imag / 2 / np.pi, zeta,
+                     second[0].real, second[0].imag / 2 / np.pi, best[2]))
+        crit.append((v, lam.real, lam.imag / 2 / np.pi, second[0].real, second[0].imag / 2 / np.pi))
     with open(args.out_prefix + "_leastdamped.csv", "w") as f:
         f.write("\n".join(lines) + "\n")
     crit = np.array(crit)
-    for i in range(len(crit) - 1):
-        if crit[i, 1] < 0 <= crit[i + 1, 1]:
-            v0, r0, f0 = crit[i]
-            v1, r1, f1 = crit[i + 1]
-            vc = v0 + (v1 - v0) * (-r0) / (r1 - r0)
-            fc = f0 + (f1 - f0) * (vc - v0) / (v1 - v0)
-            print("linear critical speed %.3f m/s, frequency %.4f Hz" % (vc, fc))
+    for col, label in ((1, "least-damped lateral mode"), (3, "second lateral mode")):
+        for i in range(len(crit) - 1):
+            if crit[i, col] < 0 <= crit[i + 1, col]:
+                v0, r0, f0 = crit[i, 0], crit[i, col], crit[i, col + 1]
+                v1, r1, f1 = crit[i + 1, 0], crit[i + 1, col], crit[i + 1, col + 1]
+                vc = v0 + (v1 - v0) * (-r0) / (r1 - r0)
+                fc = f0 + (f1 - f0) * (vc - v0) / (v1 - v0)
+                print("%s: real part crosses zero at %.3f m/s, frequency %.4f Hz" % (label, vc, fc))
     if args.full is not None:
         k = [i for i, v in enumerate(speeds) if abs(v - args.full) < 1e-6][0]
         J = np.loadtxt(jacs[k * per])
         rows = lateral_modes(J, names)
         rows.sort(key=lambda r: -r[0].real)
-        out = ["real_1_s,imag_rad_s,freq_Hz,damping_ratio,lateral_share,dominant_states(|position| normalised; m and rad mixed)"]
+        out = ["real_1_s,imag_rad_s,freq_Hz,damping_ratio,lateral_share,dominant_states(|position| normalised; m and rad mixed) | shape(amplitude@phase_deg relative to the largest listed; m and rad mixed)"]
         for lam, share, dom in rows:
             zeta = -lam.real / abs(lam) if abs(lam) > 0 else 0.0
             out.append("%.6f,%.6f,%.5f,%.6f,%.3f,%s" % (lam.real, lam.imag, lam.imag / 2 / np.pi, zeta, share, dom))
@@ -152,38 +163,63 @@ def cycle_stats(t, y, window):
     return amp, freq, ratio, mean
 
 
+WS_NAMES = ["Leading Bogie - Leading Wheelset[ID 3]", "Leading Bogie - Trailing Wheelset[ID 4]",
+            "Trailing Bogie - Leading Wheelset[ID 5]", "Trailing Bogie - Trailing Wheelset[ID 6]"]
+
+
+def steadiness(amp, ratio):
+    """'yes' = steady cycle (amplitude of the window's two halves within 2 %); 'small' = below
+    0.1 mm (no flange-scale cycle on this bogie: a motion forced through the car body by the other
+    bogie's cycle); 'centred' = below 1 micrometre."""
+    if amp < 1e-6:
+        return "centred"
+    if amp < 1e-4:
+        return "small-steady" if abs(ratio - 1) < 0.02 else ("small-decaying" if ratio < 1 else "small-growing")
+    if abs(ratio - 1) < 0.02:
+        return "yes"
+    return "decaying" if ratio < 1 else "growing"
+
+
 def cmd_branch(args):
-    out = ["run,speed_m_s,t_end_s,amp_ws1_y_mm,freq_Hz,amp_ratio_2nd_to_1st_half,mean_ws1_y_mm,max_ws1_y_mm,min_ws1_y_mm,amp_ws1_yaw_mrad,amp_bf1_y_mm,max_abs_ws1_y_whole_run_mm,steady"]
-    for run in args.run_dirs:
+    cols = ["run", "speed_m_s", "t_end_s"]
+    for w in ("ws1", "ws3"):
+        cols += ["amp_%s_y_mm" % w, "freq_%s_Hz" % w, "ratio_%s" % w, "mean_%s_y_mm" % w,
+                 "max_%s_y_mm" % w, "min_%s_y_mm" % w, "amp_%s_yaw_mrad" % w, "steady_%s" % w]
+    cols += ["amp_ws2_y_mm", "amp_ws4_y_mm", "amp_bf1_y_mm", "amp_bf2_y_mm", "wall_s"]
+    out = [",".join(cols)]
+    logs = args.logs or [None] * len(args.run_dirs)
+    for run, log in zip(args.run_dirs, logs):
+        # DYTSI's stdout prints "Elapsed time for the solution: X s" once per simulation
+        walls = []
+        if log:
+            walls = [float(m) for m in re.findall(r"Elapsed time for the solution: ([0-9.]+) s", open(log).read())]
         header, data = load_output(run)
         iV = header.index("ExternalComponents::V")
         it = header.index("Time")
-        iy = header.index("Leading Bogie - Leading Wheelset[ID 3]::Y")
-        ipsi = header.index("Leading Bogie - Leading Wheelset[ID 3]::PSI")
-        ib = header.index("Leading Bogie Frame[ID 1]::Y")
-        V = data[:, iV]
         I = data[:, header.index("Index")]
-        # one block per simulation (Index column); with type="first" the first block also
-        # holds the initial state stored before the loop
+        # one block per simulation (Index column)
         starts = [0] + [i for i in range(1, len(I)) if I[i] != I[i - 1]] + [len(I)]
-        for a, b in zip(starts[:-1], starts[1:]):
+        for n_blk, (a, b) in enumerate(zip(starts[:-1], starts[1:])):
             blk = data[a:b]
             t = blk[:, it]
-            # drop repeated time stamps (DYTSI stores the last step twice)
+            # drop repeated time stamps (DYTSI stores the first and the last state twice)
             keep = np.concatenate([[True], np.diff(t) > 0])
             blk, t = blk[keep], t[keep]
-            y = blk[:, iy]
-            amp, f, ratio, mean = cycle_stats(t, y, args.window)
-            ampp, _, _, _ = cycle_stats(t, blk[:, ipsi], args.window)
-            ampb, _, _, _ = cycle_stats(t, blk[:, ib], args.window)
-            steady = "yes" if (amp > 1e-4 and abs(ratio - 1) < 0.02) else ("decaying" if ratio < 1 else "growing")
-            if amp < 1e-6:
-                steady = "centred"
             win = t >= t[-1] - args.window
-            out.append("%s,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s" % (
-                os.path.basename(os.path.normpath(run)), V[a], t[-1], amp * 1e3, f, ratio, mean * 1e3,
-                y[win].max() * 1e3, y[win].min() * 1e3,
-                ampp * 1e3, ampb * 1e3, np.abs(y).max() * 1e3, steady))
+            row = [os.path.basename(os.path.normpath(run)), "%.3f" % blk[0, iV], "%.3f" % t[-1]]
+            for k in (0, 2):
+                y = blk[:, header.index(WS_NAMES[k] + "::Y")]
+                psi = blk[:, header.index(WS_NAMES[k] + "::PSI")]
+                amp, f, ratio, mean = cycle_stats(t, y, args.window)
+                ampp = cycle_stats(t, psi, args.window)[0]
+                row += ["%.4f" % (amp * 1e3), "%.4f" % f, "%.4f" % ratio, "%.4f" % (mean * 1e3),
+                        "%.4f" % (y[win].max() * 1e3), "%.4f" % (y[win].min() * 1e3), "%.4f" % (ampp * 1e3),
+                        steadiness(amp, ratio)]
+            for name in (WS_NAMES[1], WS_NAMES[3], "Leading Bogie Frame[ID 1]", "Trailing Bogie Frame[ID 2]"):
+                y = blk[:, header.index(name + "::Y")]
+                row.append("%.4f" % (cycle_stats(t, y, args.window)[0] * 1e3))
+            row.append("%.2f" % walls[n_blk] if n_blk < len(walls) else "")
+            out.append(",".join(row))
     text = "\n".join(out) + "\n"
     if args.out:
         with open(args.out, "w") as f:
@@ -213,6 +249,7 @@ def main():
     b.add_argument("run_dirs", nargs="+")
     b.add_argument("--window", type=float, default=3.0)
     b.add_argument("--out", default=None)
+    b.add_argument("--logs", nargs="*", default=None, help="DYTSI stdout logs, one per run dir, for per-speed wall times")
     b.set_defaults(func=cmd_branch)
     c = sub.add_parser("state")
     c.add_argument("run_dir")
