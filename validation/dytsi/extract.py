@@ -227,12 +227,65 @@ def cmd_branch(args):
     sys.stdout.write(text)
 
 
+def envelope_rate(t, y, t0, t1):
+    """Least-squares slope of log(|peak|) of y's local extrema between t0 and t1 [1/s]."""
+    m = (t >= t0) & (t <= t1)
+    tt, yy = t[m], y[m]
+    k = np.where((np.abs(yy[1:-1]) >= np.abs(yy[:-2])) & (np.abs(yy[1:-1]) > np.abs(yy[2:])))[0] + 1
+    if len(k) < 4:
+        return float("nan")
+    return np.polyfit(tt[k], np.log(np.abs(yy[k])), 1)[0]
+
+
+def cmd_up(args):
+    cols = ["run", "speed_m_s", "t_end_s", "start_ws1_y_mm"]
+    for w in ("ws1", "ws3"):
+        cols += ["amp_%s_y_mm_last%gs" % (w, args.window), "freq_%s_Hz" % w, "max_abs_%s_y_mm" % w,
+                 "growth_%s_1_s_t%g_%g" % (w, args.t0, args.t1)]
+    cols += ["wall_s"]
+    out = [",".join(cols)]
+    logs = args.logs or [None] * len(args.run_dirs)
+    for run, log in zip(args.run_dirs, logs):
+        walls = []
+        if log:
+            walls = [float(m) for m in re.findall(r"Elapsed time for the solution: ([0-9.]+) s", open(log).read())]
+        header, data = load_output(run)
+        iV = header.index("ExternalComponents::V")
+        it = header.index("Time")
+        I = data[:, header.index("Index")]
+        starts = [0] + [i for i in range(1, len(I)) if I[i] != I[i - 1]] + [len(I)]
+        for n_blk, (a, b) in enumerate(zip(starts[:-1], starts[1:])):
+            blk = data[a:b]
+            t = blk[:, it]
+            keep = np.concatenate([[True], np.diff(t) > 0])
+            blk, t = blk[keep], t[keep]
+            row = [os.path.basename(os.path.normpath(run)), "%.3f" % blk[0, iV], "%.3f" % t[-1],
+                   "%.4f" % (blk[0, header.index(WS_NAMES[0] + "::Y")] * 1e3)]
+            for k in (0, 2):
+                y = blk[:, header.index(WS_NAMES[k] + "::Y")]
+                amp, f, ratio, mean = cycle_stats(t, y, args.window)
+                row += ["%.5f" % (amp * 1e3), "%.4f" % f, "%.5f" % (np.abs(y).max() * 1e3),
+                        "%.4f" % envelope_rate(t, y, args.t0, args.t1)]
+            row.append("%.2f" % walls[n_blk] if n_blk < len(walls) else "")
+            out.append(",".join(row))
+    text = "\n".join(out) + "\n"
+    if args.out:
+        with open(args.out, "w") as f:
+            f.write(text)
+    sys.stdout.write(text)
+
+
 def cmd_state(args):
     header, data = load_output(args.run_dir)
     names = state_names(header)
     cols = [i for i, h in enumerate(header) if "::" in h and h.split("::")[0] in SHORT
             and h.split("::")[1] in STATE_FIELDS]
-    last = data[-1]
+    if args.speed is None:
+        last = data[-1]
+    else:
+        # last stored row of the simulation run at this speed (the state a continuation starts from)
+        V = data[:, header.index("ExternalComponents::V")]
+        last = data[np.where(np.abs(V - args.speed) < 1e-9)[0][-1]]
     for n, c in zip(names, cols):
         print("%s %.10e" % (n, last[c]))
 
@@ -251,8 +304,17 @@ def main():
     b.add_argument("--out", default=None)
     b.add_argument("--logs", nargs="*", default=None, help="DYTSI stdout logs, one per run dir, for per-speed wall times")
     b.set_defaults(func=cmd_branch)
+    u = sub.add_parser("up")
+    u.add_argument("run_dirs", nargs="+")
+    u.add_argument("--window", type=float, default=2.0)
+    u.add_argument("--t0", type=float, default=3.0)
+    u.add_argument("--t1", type=float, default=10.0)
+    u.add_argument("--out", default=None)
+    u.add_argument("--logs", nargs="*", default=None)
+    u.set_defaults(func=cmd_up)
     c = sub.add_parser("state")
     c.add_argument("run_dir")
+    c.add_argument("--speed", type=float, default=None, help="state at the end of this speed's simulation")
     c.set_defaults(func=cmd_state)
     args = p.parse_args()
     args.func(args)
