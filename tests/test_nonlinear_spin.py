@@ -60,11 +60,11 @@ def test_a_wheelset_on_a_larger_mean_radius_spins_up_at_its_closed_form_rate():
     and I beta'' = -sum r F_x = 2 r f11 xi, so beta' -> V (r0 - r) / (r0 r) (zero creepage) with
     the time constant tau = I V / (2 r^2 f11) (0.79 ms here). The kernel's beta' (its spin
     acceleration integrated by the trapezoidal rule) against the closed form
-    beta'_inf (1 - exp(-t / tau)) at dt = tau / 20: measured 1.0e-4 of beta'_inf (the scheme's
-    O((dt / tau)^2) error); against the scheme's own exact recursion on this linear ODE,
-    (beta'_{n+1} - beta'_inf) = (beta'_n - beta'_inf) (1 - dt / 2 tau) / (1 + dt / 2 tau):
-    1e-12. Breaking the kernel (measured): with r0 for r in the spin creepage the rate is
-    0.02 % off (caught by the recursion check), with the moment's sign flipped it runs away."""
+    beta'_inf (1 - exp(-t / tau)) at dt = tau / 20: measured 7.7e-5 of beta'_inf (the scheme's
+    O((dt / tau)^2) error; 3e-4 allowed); against the scheme's own exact recursion on this linear
+    ODE, (beta'_{n+1} - beta'_inf) = (beta'_n - beta'_inf) (1 - dt / 2 tau) / (1 + dt / 2 tau):
+    8.6e-16 (1e-9 allowed). Breaking the kernel (measured): with r0 for r in the spin creepage the
+    rate is 4.3e-4 off (caught by both checks), with the moment's sign flipped it runs away (2e4)."""
     delta, V, inertia = 0.2e-3, 30.0, DEFAULT_SPIN_INERTIA
     r = R0 + delta
     tau = inertia * V / (2.0 * r * r * F11)

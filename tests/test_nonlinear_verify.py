@@ -150,12 +150,12 @@ def test_wheel_rail_forces_against_a_per_wheel_twin(s1002, state, mu, spind, rol
     """kernel.wheelset_forces against tests/nonlinear_reference.wheel_rail_twin (the same relations
     written per wheel with contact-plane vectors, np.interp on the table, the wheel loads from a 2 x 2
     solve of the vertical and roll balance) on S1002/60E1, where spin (f23) and the contact angle
-    (up to 70 degrees) matter, with the wheelset's spin rate beta' and the roll rate. Measured: 2.4e-13
+    (up to 70 degrees) matter, with the wheelset's spin rate beta' and the roll rate. Measured: 4.5e-13
     of W at worst (the flange states, where the table is steep); 1e-11 allowed. Breaking the kernel
     (measured): without spin 0.9, without the cos(gamma) of the lateral creepage 0.34, with Q for N
-    in the normal force's lateral component 0.5, without the cant term 2e-2; without the weight's
-    moment W y in the wheel loads 3.6e-3 (the 6.9 mm state's Q_L), with r0 for r in the spin rate's
-    creepage 1.5e-3, with the spin moment's sign flipped 1.0."""
+    in the normal force's lateral component 0.5, without the cant term 2e-2 (issue 23); without the
+    weight's moment W y in the wheel loads 4.3e-2, with r0 for r in the spin rate's creepage
+    2.6e-2, with the spin moment's sign flipped 15 (issue 30)."""
     y, psi, yd, psid, theta = state
     V = 40.0
     out = np.empty(8)
