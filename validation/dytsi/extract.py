@@ -180,6 +180,29 @@ def steadiness(amp, ratio):
     return "decaying" if ratio < 1 else "growing"
 
 
+def simulations(run_dirs, logs=None):
+    """(run name, header, rows, times, wall-clock text) of each simulation (one speed) in DYTSI's
+    output folders, the repeated time stamps dropped (DYTSI stores the first and the last state
+    twice); the wall time from the matching stdout log, whose "Elapsed time for the solution: X s"
+    DYTSI prints once per simulation."""
+    logs = logs or [None] * len(run_dirs)
+    for run, log in zip(run_dirs, logs):
+        walls = []
+        if log:
+            walls = [float(m) for m in re.findall(r"Elapsed time for the solution: ([0-9.]+) s",
+                                                  open(log).read())]
+        header, data = load_output(run)
+        it = header.index("Time")
+        I = data[:, header.index("Index")]
+        starts = [0] + [i for i in range(1, len(I)) if I[i] != I[i - 1]] + [len(I)]   # Index: one per simulation
+        for n_blk, (a, b) in enumerate(zip(starts[:-1], starts[1:])):
+            blk = data[a:b]
+            t = blk[:, it]
+            keep = np.concatenate([[True], np.diff(t) > 0])
+            yield (os.path.basename(os.path.normpath(run)), header, blk[keep], t[keep],
+                   "%.2f" % walls[n_blk] if n_blk < len(walls) else "")
+
+
 def cmd_branch(args):
     cols = ["run", "speed_m_s", "t_end_s"]
     for w in ("ws1", "ws3"):
@@ -187,39 +210,22 @@ def cmd_branch(args):
                  "max_%s_y_mm" % w, "min_%s_y_mm" % w, "amp_%s_yaw_mrad" % w, "steady_%s" % w]
     cols += ["amp_ws2_y_mm", "amp_ws4_y_mm", "amp_bf1_y_mm", "amp_bf2_y_mm", "wall_s"]
     out = [",".join(cols)]
-    logs = args.logs or [None] * len(args.run_dirs)
-    for run, log in zip(args.run_dirs, logs):
-        # DYTSI's stdout prints "Elapsed time for the solution: X s" once per simulation
-        walls = []
-        if log:
-            walls = [float(m) for m in re.findall(r"Elapsed time for the solution: ([0-9.]+) s", open(log).read())]
-        header, data = load_output(run)
-        iV = header.index("ExternalComponents::V")
-        it = header.index("Time")
-        I = data[:, header.index("Index")]
-        # one block per simulation (Index column)
-        starts = [0] + [i for i in range(1, len(I)) if I[i] != I[i - 1]] + [len(I)]
-        for n_blk, (a, b) in enumerate(zip(starts[:-1], starts[1:])):
-            blk = data[a:b]
-            t = blk[:, it]
-            # drop repeated time stamps (DYTSI stores the first and the last state twice)
-            keep = np.concatenate([[True], np.diff(t) > 0])
-            blk, t = blk[keep], t[keep]
-            win = t >= t[-1] - args.window
-            row = [os.path.basename(os.path.normpath(run)), "%.3f" % blk[0, iV], "%.3f" % t[-1]]
-            for k in (0, 2):
-                y = blk[:, header.index(WS_NAMES[k] + "::Y")]
-                psi = blk[:, header.index(WS_NAMES[k] + "::PSI")]
-                amp, f, ratio, mean = cycle_stats(t, y, args.window)
-                ampp = cycle_stats(t, psi, args.window)[0]
-                row += ["%.4f" % (amp * 1e3), "%.4f" % f, "%.4f" % ratio, "%.4f" % (mean * 1e3),
-                        "%.4f" % (y[win].max() * 1e3), "%.4f" % (y[win].min() * 1e3), "%.4f" % (ampp * 1e3),
-                        steadiness(amp, ratio)]
-            for name in (WS_NAMES[1], WS_NAMES[3], "Leading Bogie Frame[ID 1]", "Trailing Bogie Frame[ID 2]"):
-                y = blk[:, header.index(name + "::Y")]
-                row.append("%.4f" % (cycle_stats(t, y, args.window)[0] * 1e3))
-            row.append("%.2f" % walls[n_blk] if n_blk < len(walls) else "")
-            out.append(",".join(row))
+    for run, header, blk, t, wall in simulations(args.run_dirs, args.logs):
+        win = t >= t[-1] - args.window
+        row = [run, "%.3f" % blk[0, header.index("ExternalComponents::V")], "%.3f" % t[-1]]
+        for k in (0, 2):
+            y = blk[:, header.index(WS_NAMES[k] + "::Y")]
+            psi = blk[:, header.index(WS_NAMES[k] + "::PSI")]
+            amp, f, ratio, mean = cycle_stats(t, y, args.window)
+            ampp = cycle_stats(t, psi, args.window)[0]
+            row += ["%.4f" % (amp * 1e3), "%.4f" % f, "%.4f" % ratio, "%.4f" % (mean * 1e3),
+                    "%.4f" % (y[win].max() * 1e3), "%.4f" % (y[win].min() * 1e3), "%.4f" % (ampp * 1e3),
+                    steadiness(amp, ratio)]
+        for name in (WS_NAMES[1], WS_NAMES[3], "Leading Bogie Frame[ID 1]", "Trailing Bogie Frame[ID 2]"):
+            y = blk[:, header.index(name + "::Y")]
+            row.append("%.4f" % (cycle_stats(t, y, args.window)[0] * 1e3))
+        row.append(wall)
+        out.append(",".join(row))
     text = "\n".join(out) + "\n"
     if args.out:
         with open(args.out, "w") as f:
@@ -244,30 +250,16 @@ def cmd_up(args):
                  "growth_%s_1_s_t%g_%g" % (w, args.t0, args.t1)]
     cols += ["wall_s"]
     out = [",".join(cols)]
-    logs = args.logs or [None] * len(args.run_dirs)
-    for run, log in zip(args.run_dirs, logs):
-        walls = []
-        if log:
-            walls = [float(m) for m in re.findall(r"Elapsed time for the solution: ([0-9.]+) s", open(log).read())]
-        header, data = load_output(run)
-        iV = header.index("ExternalComponents::V")
-        it = header.index("Time")
-        I = data[:, header.index("Index")]
-        starts = [0] + [i for i in range(1, len(I)) if I[i] != I[i - 1]] + [len(I)]
-        for n_blk, (a, b) in enumerate(zip(starts[:-1], starts[1:])):
-            blk = data[a:b]
-            t = blk[:, it]
-            keep = np.concatenate([[True], np.diff(t) > 0])
-            blk, t = blk[keep], t[keep]
-            row = [os.path.basename(os.path.normpath(run)), "%.3f" % blk[0, iV], "%.3f" % t[-1],
-                   "%.4f" % (blk[0, header.index(WS_NAMES[0] + "::Y")] * 1e3)]
-            for k in (0, 2):
-                y = blk[:, header.index(WS_NAMES[k] + "::Y")]
-                amp, f, ratio, mean = cycle_stats(t, y, args.window)
-                row += ["%.5f" % (amp * 1e3), "%.4f" % f, "%.5f" % (np.abs(y).max() * 1e3),
-                        "%.4f" % envelope_rate(t, y, args.t0, args.t1)]
-            row.append("%.2f" % walls[n_blk] if n_blk < len(walls) else "")
-            out.append(",".join(row))
+    for run, header, blk, t, wall in simulations(args.run_dirs, args.logs):
+        row = [run, "%.3f" % blk[0, header.index("ExternalComponents::V")], "%.3f" % t[-1],
+               "%.4f" % (blk[0, header.index(WS_NAMES[0] + "::Y")] * 1e3)]
+        for k in (0, 2):
+            y = blk[:, header.index(WS_NAMES[k] + "::Y")]
+            amp, f, ratio, mean = cycle_stats(t, y, args.window)
+            row += ["%.5f" % (amp * 1e3), "%.4f" % f, "%.5f" % (np.abs(y).max() * 1e3),
+                    "%.4f" % envelope_rate(t, y, args.t0, args.t1)]
+        row.append(wall)
+        out.append(",".join(row))
     text = "\n".join(out) + "\n"
     if args.out:
         with open(args.out, "w") as f:
