@@ -342,7 +342,7 @@ def plot_stability(results, speeds_kmh, path=None):
 def plot_bifurcation(diagram, path=None, title: str = "", ax=None):
     """The bifurcation diagram of :func:`ridesim.nonlinear.bifurcation.bifurcation`: the leading
     wheelset's limit-cycle amplitude [mm] against speed [km/h], from the large disturbance stepping
-    down (filled: hunting, open: decayed) and the small one stepping up, the runs of the bisection,
+    down (filled: hunting, open: decayed) and the small one stepping up, the runs refining the fold,
     the nonlinear critical speed and the linear ones marked. Runs that left the wheel-rail table
     are drawn at the top edge as crosses. Returns the figure; saves it to ``path`` when given."""
     plt = _pyplot()
@@ -350,7 +350,7 @@ def plot_bifurcation(diagram, path=None, title: str = "", ax=None):
         fig, ax = plt.subplots(figsize=(FIGSIZE[0] * 0.7, FIGSIZE[1]))
     else:
         fig = ax.figure
-    finite = [p.amplitude for p in diagram.down + diagram.up + diagram.bisection
+    finite = [p.amplitude for p in diagram.down + diagram.up + diagram.refinement
               if np.isfinite(p.amplitude)]
     top = 1.15 * max(finite + [5e-3]) * 1e3   # [mm]; runs that left the table are drawn here
     crossed = False
@@ -368,11 +368,11 @@ def plot_bifurcation(diagram, path=None, title: str = "", ax=None):
             ax.plot(V[off], A[off], "x", color="k", ms=7,
                     label=None if crossed else "left the wheel-rail table (drawn at the top)")
             crossed = True
-    shown = [p for p in diagram.bisection if p.outcome != "not converged"]
+    shown = [p for p in diagram.refinement if p.outcome != "not converged"]
     if shown:
         ax.plot([p.speed * 3.6 for p in shown],
                 [p.amplitude * 1e3 if np.isfinite(p.amplitude) else top for p in shown],
-                "s", color="tab:red", mfc="none", ms=4, label="bisection runs")
+                "s", color="tab:red", mfc="none", ms=4, label="runs refining the fold")
     if diagram.critical_speed is not None:
         ax.axvline(diagram.critical_speed_kmh, color="tab:red", ls="--", lw=1.0,
                    label=f"nonlinear critical {diagram.critical_speed_kmh:.0f} km/h")

@@ -139,8 +139,9 @@ def test_maxwell_dampers_with_a_stiff_spring_are_the_pure_dampers():
 
 @pytest.mark.slow
 def test_on_the_cone_without_saturation_the_nonlinear_critical_speed_is_the_linear(manchester):
-    """The issue's requirement (1 %); measured 0.03 % (333.75 against 333.84 km/h), the bisection
-    closes to 0.6 km/h (0.2 %), so 0.5 % is asked. The 30 mm bump stops stay open."""
+    """The issue's requirement (1 %); measured 0.07 % (334.06 against 333.84 km/h with issue 30's
+    refinement; 0.03 % with issue 23's bisection), the refinement closes to 1 km/h (0.3 %), so
+    0.5 % is asked. The 30 mm bump stops stay open."""
     ct, table = nonlinear_contact(manchester, conicity=0.1)
     lin = _linear_kmh(manchester, ct)
     b = bifurcation(manchester, [300 / 3.6, 320 / 3.6, 350 / 3.6], ct, table, math.inf)
@@ -154,7 +155,7 @@ def test_on_the_cone_without_saturation_the_nonlinear_critical_speed_is_the_line
 def test_maxwell_yaw_dampers_in_the_kernel_against_their_eigenvalues():
     """lhb-tare's yaw dampers with their assumed 6 MN/m series stiffness and no blow-off, on the
     cone without saturation: the kernel's Maxwell elements (trapezoidal rule inside Newmark)
-    against the eigenvalues. Measured 519.0 against 517.2 km/h (0.36 %: the bisection's 0.5 km/h
+    against the eigenvalues. Measured 514.7 against 517.2 km/h (0.48 %: the refinement's 1 km/h
     and the damper's discretisation at dt = 1 ms); 0.6 % asked."""
     v = load_vehicle("lhb-tare")
     v = dataclasses.replace(v, lateral=dataclasses.replace(
@@ -212,7 +213,7 @@ def test_s1002_60e1_subcritical_below_the_linear_critical_speed(manchester):
     large = {round(p.speed * 3.6): p for p in b.down}
     assert large[200].hunting and not small[200].hunting
     ws = mounted(profile_spec(None, S1002_140), ct.rolling_radius)
-    for p in list(b.down) + list(b.bisection):
+    for p in list(b.down) + list(b.refinement):
         if p.hunting and np.isfinite(p.amplitude) and p.amplitude < 2.5e-3:
             lam = linearise(ws, p.amplitude, None).conicity
             quasi = _linear_kmh(manchester, dataclasses.replace(ct, conicity=lam))
@@ -292,7 +293,7 @@ def _fake_runs(monkeypatch, hunts_at):
     return made
 
 
-def test_bracketing_and_bisection_find_a_known_threshold(manchester, monkeypatch):
+def test_bracketing_and_refinement_find_a_known_threshold(manchester, monkeypatch):
     """The search on a model whose answer is known: runs hunt from 203.3 km/h up, decay below,
     and one grid speed's Newton iterations fail (left out, named in the note; the next speed
     starts afresh from a pulse)."""
@@ -305,11 +306,12 @@ def test_bracketing_and_bisection_find_a_known_threshold(manchester, monkeypatch
     assert lo < 203.3 <= hi and hi - lo <= 1.0 and b.critical_speed_kmh == hi
     assert "260 km/h" in b.note
     # stepping down: 300 hunts, 260 failed, 220 hunts (a fresh pulse), 180 decays (continued):
-    # the bracket starts at 180-220 and is bisected continuing from the lowest hunting state
+    # the fold lies between 180 and 220: continued from 220 in steps of 20, 10, 5, ... km/h, each
+    # from the lowest hunting state, halved at each decay
     assert made[:5] == [(300, "pulse"), (260, "continued from 300 km/h"), (220, "pulse"),
                         (180, "continued from 220 km/h"), (160, "pulse")]
-    assert [round(p.speed * 3.6) for p in b.bisection][0] == 200
-    assert all(p.start.startswith("continued") for p in b.bisection)
+    assert [round(p.speed * 3.6, 2) for p in b.refinement][:3] == [200.0, 210.0, 200.0]
+    assert all(p.start.startswith("continued") for p in b.refinement)
     assert not any(p.hunting for p in b.up)
 
 
@@ -345,7 +347,7 @@ def test_on_a_supercritical_cone_the_fold_is_the_hopf_point():
     """The cone wheelset with saturation (supercritical: the cycle grows from zero above V_c, as
     tests/test_nonlinear_ivp.py measures): continued down from a large cycle, the branch shrinks to
     nothing at the Hopf point, so the fold is the linear critical speed (eigenvalues of the
-    linear twin, independent of the kernel) within the bisection's 1 km/h and the classification's
+    linear twin, independent of the kernel) within the refinement's 1 km/h and the classification's
     rate tolerance (0.01 1/s over dRe lambda/dV). Measured 326.92 against 326.41 km/h."""
     build = _wheelset_builder()
     from ridesim.stability import find_critical_speed

@@ -7,8 +7,8 @@ stated pair, S1002 / 60E1 at 1:20 (1676 mm, 1600 mm; the vehicle file's profile 
 friction 0.3:
 
 - the bifurcation diagram (ridesim.nonlinear.bifurcation, by continuation: a 6 mm pulse at the top
-  speed, each lower speed continued from the last one's final state for 10 s, the fold bisected
-  continuing from the lowest hunting state; a 0.5 mm pulse at each speed stepping up) and the
+  speed, each lower speed continued from the last one's final state for 10 s, the fold refined by
+  continuing down from the lowest hunting state in halving steps; a 0.5 mm pulse at each speed stepping up) and the
   nonlinear critical speed (the fold), beside the linear critical speed at the table's
   equivalent conicity (3 mm) and, for lhb-tare, the linear one with its yaw dampers as Maxwell
   elements;
@@ -77,7 +77,7 @@ def study(name):
     if main.linear_maxwell is not None:
         print(f"  linear, yaw dampers as Maxwell elements: {main.linear_maxwell * 3.6:.1f} km/h")
     for label, pts in (("large disturbance, down", main.down), ("small disturbance, up", main.up),
-                       ("bisection", main.bisection)):
+                       ("fold refinement", main.refinement)):
         print(f"  {label}:")
         for p in pts:
             en = p.stability

@@ -143,7 +143,7 @@ def report(out: dict) -> str:
     for branch, title in (("large_disturbance_down", "large disturbance, speed stepping down, each "
                            "speed continued from the last"),
                           ("small_disturbance_up", "small disturbance, speed stepping up"),
-                          ("bisection", "bisection")):
+                          ("fold_refinement", "refining the fold, continued in halving steps")):
         pts = out["branches"][branch]
         if not pts:
             continue

@@ -19,9 +19,11 @@ can start from the final state of another (:class:`ridesim.nonlinear.step.CoachS
   died (or left the wheel-rail table) is followed by a fresh large pulse at the next speed, so a
   second hunting branch below a gap is found too: the outcome is never assumed to be monotonic
   in speed.
-- **fold**: the lowest speed of the down-branch that hunts and the grid speed below it bracket the
-  fold; the bracket is bisected to ``tolerance_kmh`` (1 km/h), each run continuing from the state
-  of the lowest hunting run so far (the cycle, not a fresh disturbance).
+- **fold**: from the lowest speed of the down-branch that hunts, the continuation goes on down with
+  a step of half the gap to the grid speed below, halved whenever a run decays, each run from the
+  lowest hunting state so far, until the step is below ``tolerance_kmh`` (1 km/h)
+  (:func:`_refine_fold`): every decay is tested from a state one step above it, never across a
+  whole grid step, which near a fold can leave the branch's basin.
 - **up-branch**: each speed afresh from a small pulse (``small`` = 0.5 mm), stepping up; the
   lowest speed at which it hunts is the onset of a small disturbance, near the Hopf point.
 
@@ -86,7 +88,7 @@ FIRST_DURATION, DURATION, TRANSIENT, MIN_WINDOW = 15.0, 10.0, 1.0, 2.0
 #: The time step [s]; continuations of a slowly decaying run; reruns at half the step after a
 #: failed Newton step.
 DT, EXTENSIONS, RETRIES = 1e-3, 2, 1
-#: Width [km/h] to which bisection narrows the bracket of the nonlinear critical speed.
+#: Step [km/h] below which the refinement of the fold stops (the fold is known to within it).
 TOLERANCE_KMH = 1.0
 HUNTING = ("steady", "growing", "left the table")
 
@@ -132,9 +134,9 @@ class Bifurcation:
 
     down: tuple                     #: down-branch, BranchPoints, speeds descending
     up: tuple                       #: up-branch, speeds ascending
-    bisection: tuple                #: the runs that refined the bracket, in order
+    refinement: tuple               #: the runs that refined the fold, in order (_refine_fold)
     critical_speed: float | None    #: nonlinear critical speed, the fold [m/s]
-    bracket: tuple                  #: (decays, hunts) [m/s] at the end, or ()
+    bracket: tuple                  #: (decays, hunts) [m/s]: the fold within the refinement's step, or ()
     note: str
     linear: object                  #: ridesim.stability.CriticalSpeed on coach.contact
     linear_maxwell: float | None    #: [m/s] with Maxwell yaw dampers; None if none or stable
@@ -165,7 +167,7 @@ class Bifurcation:
             "rate_tolerance_per_s": RATE_TOLERANCE,
             "branches": {"large_disturbance_down": [p.to_dict() for p in self.down],
                          "small_disturbance_up": [p.to_dict() for p in self.up],
-                         "bisection": [p.to_dict() for p in self.bisection]},
+                         "fold_refinement": [p.to_dict() for p in self.refinement]},
         }
 
     def plot(self, path=None, title: str = "", ax=None):
@@ -371,6 +373,33 @@ def maxwell_critical_speed(vehicle, contact, table, v_min: float, v_max: float,
     return None
 
 
+def _refine_fold(point, low, below: float, tolerance: float, runs: list):
+    """The fold below the hunting run ``low`` (a BranchPoint with its state): continuation down
+    from it with a step that starts at half the gap to ``below`` (the grid speed below, where the
+    branch was lost) and halves whenever a run decays, each run starting from the lowest hunting
+    state so far, until the step is below ``tolerance`` [m/s]. Every decay is so tested from a
+    state at most one step above it: the speed ``below`` itself was reached by a jump of a whole
+    grid step, which can leave the branch's basin near a fold (DYTSI's Cooperrider car: a 30 km/h
+    jump loses at 190 km/h a cycle that smaller steps carry down to 180). Returns (fold [m/s],
+    (highest decay tested, fold), speed where Newton failed or None); ``runs`` collects the runs."""
+    V, state, step = low.speed, low.state, 0.5 * (low.speed - below)
+    lo = below
+    while step > 0.5 * tolerance and V - step > 0.0:
+        trial = V - step
+        p = point(trial, state, None, f"continued from {V * 3.6:.4g} km/h" if state is not None
+                  else "pulse")
+        runs.append(p)
+        if p.outcome == "not converged":
+            return V, (lo, V), trial
+        if p.hunting:
+            V = trial
+            state = p.state if p.state is not None else state
+        else:
+            lo = trial
+            step *= 0.5
+    return V, (min(lo, V), V), None
+
+
 def bifurcation(vehicle, speeds, contact=None, table=None, friction: float | None = None,
                 large: float = LARGE, small: float = SMALL, duration: float = DURATION,
                 dt: float = DT, tolerance_kmh: float = TOLERANCE_KMH, progress=None,
@@ -410,10 +439,11 @@ def bifurcation(vehicle, speeds, contact=None, table=None, friction: float | Non
     else:
         sample = builder(float(v[-1]))
         contact, table, friction = sample.contact, sample.table, sample.friction
-    total = (2 if up else 1) * v.size
+    planned = (2 if up else 1) * v.size   # the refinement's runs come on top
     done = [0]
 
     def point(V, state=None, a=large, start_note="pulse"):
+        a = large if a is None else a
         coach = builder(float(V))
         if state is None:
             p = run_point(vehicle, float(V), a, contact, table, friction, first_duration, dt,
@@ -423,7 +453,7 @@ def bifurcation(vehicle, speeds, contact=None, table=None, friction: float | Non
                           state=state, start=start_note, coach=coach)
         done[0] += 1
         if progress is not None:
-            progress(done[0], total)
+            progress(done[0], max(planned, done[0]))
         return p
 
     down, state, prev = [], start, None
@@ -450,22 +480,10 @@ def bifurcation(vehicle, speeds, contact=None, table=None, friction: float | Non
         note += (f"hunting after the large disturbance down to {down[-1].speed * 3.6:g} km/h, the "
                  "lowest speed run: the fold lies lower")
     else:
-        low = down[hunts[-1]]
-        below = down[hunts[-1] + 1]
-        lo, hi, st = below.speed, low.speed, low.state
-        while below.outcome != "not converged" and (hi - lo) * 3.6 > tolerance_kmh:
-            total += 1
-            mid = 0.5 * (lo + hi)
-            p = point(mid, st, large, f"continued from {hi * 3.6:.4g} km/h" if st is not None else "pulse")
-            refined.append(p)
-            if p.outcome == "not converged":
-                note += f"the bisection stopped at {mid * 3.6:g} km/h, where Newton did not converge"
-                break
-            if p.hunting:
-                hi, st = mid, (p.state if p.state is not None else st)
-            else:
-                lo = mid
-        crit, bracket = hi, (lo, hi)
+        low, below = down[hunts[-1]], down[hunts[-1] + 1]
+        crit, bracket, failed_at = _refine_fold(point, low, below.speed, tolerance_kmh / 3.6, refined)
+        if failed_at is not None:
+            note += f"the fold's refinement stopped at {failed_at * 3.6:g} km/h, where Newton did not converge"
     onset = next((p.speed for p in ups if p.hunting), None)
     scan = (max(1.0, 0.5 * float(v[0])), max(1.5 * float(v[-1]), 2.0), 2.0)
     if vehicle is None:
@@ -474,7 +492,7 @@ def bifurcation(vehicle, speeds, contact=None, table=None, friction: float | Non
     else:
         lin = critical_speed(vehicle, contact, v_min=scan[0], v_max=scan[1], step=scan[2])
         maxwell = maxwell_critical_speed(vehicle, contact, table, *scan)
-    return Bifurcation(down=tuple(down), up=tuple(ups), bisection=tuple(refined), critical_speed=crit,
+    return Bifurcation(down=tuple(down), up=tuple(ups), refinement=tuple(refined), critical_speed=crit,
                        bracket=bracket, note=note, linear=lin, linear_maxwell=maxwell,
                        friction=friction, contact=contact, table_source=table.source,
                        duration=float(duration), dt=float(dt), onset=onset)
