@@ -84,6 +84,19 @@ def dytsi_down() -> dict:
     return out
 
 
+def dytsi_fold_bracket() -> tuple:
+    """(lowest speed with a steady cycle, highest speed below it without) [m/s] over DYTSI's
+    down-branch and its fold refinement (fold_refine.csv: 12-20 s runs at 0.1-0.2 m/s steps)."""
+    steady, lost = [], []
+    for name in ("down_branch.csv", "fold_refine.csv"):
+        with open(DATA / name, newline="") as fh:
+            for row in csv.DictReader(fh):
+                ok = any(row[f"steady_ws{j}"] == "yes" for j in (1, 3))
+                (steady if ok else lost).append(float(row["speed_m_s"]))
+    low = min(steady)
+    return low, max(v for v in lost if v < low)
+
+
 def with_f23(table, factor: float):
     data = table.data.copy()
     for side in ("left", "right"):
@@ -152,9 +165,7 @@ def main():
     v = load_vehicle(str(VEHICLE))
     ct, table = nonlinear_contact(v, table=str(args.table))
     ref = dytsi_down()
-    # DYTSI's fold: the lowest speed at which a bogie's cycle is steady on its down-branch
-    hunting = [V for V, r in ref.items() if r[3]]
-    dytsi_fold = (min(hunting), max(V for V in ref if V < min(hunting)))
+    dytsi_fold = dytsi_fold_bracket()
     print(f"DYTSI's table: {table.source}; lambda_e(3 mm) {ct.conicity:.4f}, flange at "
           f"{table.flange_clearance()[0] * 1e3:.2f} mm; friction {FRICTION}")
 
@@ -209,7 +220,7 @@ def main():
         r = compare(b, ref)
         fold = "-" if r["fold"] is None else f"{r['fold']:.2f}"
         print(f"   {label:<48} fold {fold:>6} m/s ({100 * ((r['fold'] or math.nan) / dytsi_fold[0] - 1):+.1f} % "
-              f"of DYTSI's {dytsi_fold[0]}); at 60-120 m/s largest |dA| {r['dA']:.2f} mm, |df| "
+              f"of DYTSI's {dytsi_fold[0]:g}); at 60-120 m/s largest |dA| {r['dA']:.2f} mm, |df| "
               f"{r['df']:.3f} Hz, hunting at {r['hunting_60_120']}/31 speeds; {seconds:.1f} s")
     main_b = results[variants[0][0]]
     print("\n   speed   DYTSI A [mm]  f [Hz]   ridesim A [mm]  f [Hz]  wheelset  outcome")
