@@ -239,3 +239,33 @@ def test_any_shift_sequence_is_accepted_or_refused_clearly(tmp_path_factory, shi
     y = t.geometry.y
     assert y[0] <= -3e-3 + 1e-12 and y[-1] >= 3e-3 - 1e-12
     assert np.allclose(np.diff(y), y[1] - y[0]) and np.all(np.isfinite(t.geometry.roll))
+
+
+@pytest.mark.slow
+def test_nonlinear_stability_on_a_table_is_that_tables(tmp_path, capsys):
+    """`stability --nonlinear --contact-table` on `ridesim contact --out`'s table of S1002 / 60E1
+    1:40: the command's diagram is the one of the coach on that table (the API on the same file,
+    to the bit), with the profiles' linearisation. Its fold is not the profiles' own: the CSV's
+    0.05 mm steps against the profiles' default 0.1 mm (the fold converges at first order in the
+    step: 160.6 against 170.0 km/h, docs/nonlinear-stability.md)."""
+    from ridesim.nonlinear.bifurcation import bifurcation
+    from ridesim.nonlinear.coach import nonlinear_contact
+
+    setup = ["--wheel", "S1002", "--rail", "60E1", "--inclination", "1:40", "--gauge", "1435",
+             "--flange-back", "1360"]
+    table = str(tmp_path / "t.csv")
+    assert main(["contact", *setup, "--out", table]) == 0
+    capsys.readouterr()
+    assert main(["stability", "--nonlinear", "--vehicle", "manchester-benchmark", "--speeds",
+                 "160,200,240,320", "--json", "--contact-table", table]) == 0
+    got = json.loads(capsys.readouterr().out)
+    v = load_vehicle("manchester-benchmark")
+    ref = bifurcation(v, [s / 3.6 for s in (160, 200, 240, 320)], *nonlinear_contact(v, table=table),
+                      0.3).to_dict()
+    assert got["contact_source"].startswith(f"contact table {table}")
+    assert got["nonlinear_critical_speed_kmh"] == ref["nonlinear_critical_speed_kmh"]
+    assert got["branches"]["large_disturbance_down"] == json.loads(json.dumps(
+        ref["branches"]["large_disturbance_down"]))
+    lin = resolve_contact(v, wheel="S1002", rail="60E1", inclination="1:40", gauge=1.435,
+                          flange_back=1.36)
+    assert got["equivalent_conicity"] == pytest.approx(lin.conicity, rel=1e-9)

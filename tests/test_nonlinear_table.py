@@ -116,3 +116,25 @@ def test_a_cone_whose_radius_reaches_zero_within_its_span_is_refused():
         with pytest.raises(InputError, match=r"turns negative within \+-100 mm"):
             cone_table(ct(r0), 50e3)
     assert cone_table(ct(0.11), 50e3).column("r_right").min() == pytest.approx(0.01)
+
+
+def test_an_instant_of_conformal_contact_takes_its_neighbours_coefficients():
+    """At a contact point's jump the wheel's and the rail's curvatures can meet: no Hertzian
+    ellipse there (S1002 / 60E1 1:20 on 1676 mm at 6.25 mm, which a 0.01 mm grid hits). A run of
+    such shifts up to 0.1 mm wide takes its creep coefficients from the nearest Hertzian ones
+    (linear interpolation); a wider one, a conformal worn pair, is refused, naming the shifts."""
+    from ridesim.contact.mounting import Mounting, mount
+    from ridesim.nonlinear.wheelrail import _fill_conformal, table_from_profiles
+
+    y = np.arange(-10, 11) * 1e-5
+    coef = np.column_stack([1e7 + 1e9 * y, 8e6 + 0 * y, 2e3 + 0 * y])
+    gap = coef.copy()
+    gap[12:15] = np.nan                                   # 0.03 mm: filled
+    np.testing.assert_allclose(_fill_conformal(y, gap, "left"), coef, rtol=1e-12)
+    wide = coef.copy()
+    wide[3:18] = np.nan                                   # 0.15 mm: refused
+    with pytest.raises(InputError, match=r"left contact at y = -0.07 to 0.07 mm is conformal"):
+        _fill_conformal(y, wide, "left")
+    ws = mount("S1002", "60E1", Mounting(gauge=1.676, inclination=math.atan(1 / 20), flange_back=1.600))
+    t = table_from_profiles(ws, 50e3, span=8e-3, step=1e-5)
+    assert np.all(np.isfinite(t.data)) and np.all(t.column("f11_left") > 0.0)

@@ -16,7 +16,7 @@ One row per shift y (uniform grid, increasing), the columns of :data:`COLUMNS`:
 Three sources:
 
 - :func:`table_from_profiles`: the rigid contact geometry of a mounted profile pair
-  (:func:`ridesim.contact.geometry.contact_geometry`) over +-``span`` (default 20 mm: S1002 on
+  (:func:`ridesim.contact.geometry.contact_geometry`) every 0.1 mm over +-``span`` (default 20 mm: S1002 on
   60E1 meets the flange at 6.3 mm on standard gauge and 6.9 mm on broad gauge, and the table runs
   on up the flange), flange contact included as the single contact point's jump to the flange
   (two-point contact is the instant of the jump).
@@ -43,6 +43,12 @@ COLUMNS = ("r_left", "r_right", "gamma_left", "gamma_right", "b_left", "b_right"
            "f11_left", "f22_left", "f23_left", "n_ref_left",
            "f11_right", "f22_right", "f23_right", "n_ref_right")
 #: Default half span [m] and step [m] of a table from profiles.
+#: The step smears the rigid contact's jumps over one cell, so the fold converges at first order
+#: in it (manchester-benchmark on S1002 / 60E1 1:40: 170.0, 160.6, 156.3, 153.8, 153.1 km/h at
+#: 0.1, 0.05, 0.025, 0.0125, 0.01 mm: at 0.1 mm it is some 11 % high); but a finer cell makes the
+#: jump as sharp as the rigid contact is, and the Newton iterations of a 1 ms step fail on it
+#: (lhb-tare on S1002 / 60E1 1:20 at 160 km/h with 0.01 mm). 0.1 mm stays the default until an
+#: elastic contact spreads the jump over the contact patch (issue 31); give ``step`` to refine.
 SPAN, STEP = 20e-3, 0.1e-3
 #: Half span of an equivalent-cone table [m].
 CONE_SPAN = 0.1
@@ -168,19 +174,17 @@ def table_from_geometry(g, wheel_load: float, source: str = "profiles", creep: d
             for k in ("f11", "f22", "f23", "n_ref"):
                 cols[f"{k}_{side}"] = creep[side][k]
             continue
-        coef = np.empty((y.size, 3))
+        coef = np.full((y.size, 3), np.nan)
         n_ref = wheel_load / np.cos(d["gamma"])
         for i in range(y.size):
             try:
                 h = wheel_rail_contact(float(n_ref[i]), float(d["r"][i]), float(d["gamma"][i]),
                                        float(d["kappa_wheel"][i]), float(d["kappa_rail"][i]))
             except InputError:
-                raise InputError(f"the {side} contact at y = {y[i] * 1e3:.4g} mm is conformal (no "
-                                 "Hertzian ellipse): the creep coefficients cannot be computed there; "
-                                 "a worn pair with conformal contact needs a non-Hertzian model") from None
+                continue   # conformal here: no Hertzian ellipse (_fill_conformal)
             c = creep_coefficients(h)
             coef[i] = c["f11"], c["f22"], c["f23"]
-        cols[f"f11_{side}"], cols[f"f22_{side}"], cols[f"f23_{side}"] = coef.T
+        cols[f"f11_{side}"], cols[f"f22_{side}"], cols[f"f23_{side}"] = _fill_conformal(y, coef, side).T
         cols[f"n_ref_{side}"] = n_ref
     r0 = 0.5 * float(np.interp(0.0, y, g.left["r"]) + np.interp(0.0, y, g.right["r"]))
     table = WheelRailTable(y=y, data=np.column_stack([cols[c] for c in COLUMNS]), rolling_radius=r0,
@@ -188,6 +192,30 @@ def table_from_geometry(g, wheel_load: float, source: str = "profiles", creep: d
     left, right = table.flange_clearance()
     return WheelRailTable(y=y, data=table.data, rolling_radius=r0, source=table.source,
                           flange=left is not None and right is not None)
+
+
+#: Widest run of shifts [m] at which a contact may be conformal and take its creep coefficients
+#: from its neighbours: the instant of a contact point's jump, where the wheel's and the rail's
+#: curvatures can meet (S1002 / 60E1 1:20 on 1676 mm at 6.25 mm, caught by a 0.01 mm grid).
+CONFORMAL_GAP = 0.1e-3
+
+
+def _fill_conformal(y, coef, side):
+    """``coef`` with its rows of conformal contact (nan: no Hertzian ellipse) interpolated from the
+    nearest Hertzian rows when each run of them is at most :data:`CONFORMAL_GAP` wide; a wider
+    run (a worn, conformal pair) is refused."""
+    bad = np.isnan(coef[:, 0])
+    if not bad.any():
+        return coef
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], bad.view(np.int8), [0]])))
+    for a, b in zip(edges[::2], edges[1::2]):
+        if b - a == bad.size or (y[min(b, y.size - 1)] - y[max(a - 1, 0)]) > CONFORMAL_GAP + 1e-12:
+            raise InputError(f"the {side} contact at y = {y[a] * 1e3:.4g} to {y[b - 1] * 1e3:.4g} mm is "
+                             "conformal (no Hertzian ellipse): the creep coefficients cannot be "
+                             "computed there; a worn pair with conformal contact needs a non-Hertzian "
+                             "model")
+    good = ~bad
+    return np.column_stack([np.interp(y, y[good], coef[good, k]) for k in range(3)])
 
 
 def table_from_file(path, wheel_load: float, sha256: str | None = None) -> WheelRailTable:
