@@ -180,6 +180,15 @@ def steadiness(amp, ratio):
     return "decaying" if ratio < 1 else "growing"
 
 
+def emit(rows, path=None):
+    """The CSV lines to ``path`` (when given) and to stdout."""
+    text = "\n".join(rows) + "\n"
+    if path:
+        with open(path, "w") as f:
+            f.write(text)
+    sys.stdout.write(text)
+
+
 def simulations(run_dirs, logs=None):
     """(run name, header, rows, times, wall-clock text) of each simulation (one speed) in DYTSI's
     output folders, the repeated time stamps dropped (DYTSI stores the first and the last state
@@ -226,11 +235,7 @@ def cmd_branch(args):
             row.append("%.4f" % (cycle_stats(t, y, args.window)[0] * 1e3))
         row.append(wall)
         out.append(",".join(row))
-    text = "\n".join(out) + "\n"
-    if args.out:
-        with open(args.out, "w") as f:
-            f.write(text)
-    sys.stdout.write(text)
+    emit(out, args.out)
 
 
 def envelope_rate(t, y, t0, t1):
@@ -260,11 +265,7 @@ def cmd_up(args):
                     "%.4f" % envelope_rate(t, y, args.t0, args.t1)]
         row.append(wall)
         out.append(",".join(row))
-    text = "\n".join(out) + "\n"
-    if args.out:
-        with open(args.out, "w") as f:
-            f.write(text)
-    sys.stdout.write(text)
+    emit(out, args.out)
 
 
 def cmd_state(args):
