@@ -12,7 +12,10 @@ The linear coach's suspension stepped on the wheel-rail contact geometry, in sta
 - :mod:`~ridesim.nonlinear.step`: :func:`~ridesim.nonlinear.step.step_coach`, the kernel with its
   checks and histories by name;
 - :mod:`~ridesim.nonlinear.safety`: Y/Q, sum of Y, wheel unloading and EN 14363's running
-  stability from the histories.
+  stability from the histories;
+- :mod:`~ridesim.nonlinear.hunting` and :mod:`~ridesim.nonlinear.bifurcation`: one run of the
+  bifurcation diagram (a pulse or a state, classified), and the diagram by continuation with the
+  nonlinear critical speed.
 
 A run of the pipeline reaches it through the model contract
 (:class:`ridesim.run.model.NonlinearLateralModel`, ``RunSpec(contact_model="nonlinear")``).
