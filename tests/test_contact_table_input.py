@@ -194,10 +194,12 @@ HOSTILE = {
     "too narrow": (lambda f, t: _write(t, _rsgeo_lines(f)[:2] + _rsgeo_lines(f)[2 + 100:-100]),
                    "a run needs at least -3 to +3 mm"),
     "two tables": (lambda f, t: _write(t, _rsgeo_lines(f) + _rsgeo_lines(f)), "2 RSGEO tables"),
-    "csv missing column": (lambda f, t: _write(t, [ln if k != 12 else ",".join(
-        ln.split(",")[:-1]) for k, ln in enumerate(Path(f["csv"]).read_text().splitlines())]
-        and [ln.replace("kappa_rail_left_1pm", "kappa_rail_lft") for ln in
-             Path(f["csv"]).read_text().splitlines()], "b.csv"), "column kappa_rail_left_1pm is missing"),
+    "csv row cut short": (lambda f, t: _write(t, [ln if k != 12 else ",".join(
+        ln.split(",")[:-1]) for k, ln in enumerate(Path(f["csv"]).read_text().splitlines())],
+        "b0.csv"), "line 13 has 19 values, the header 20 columns"),
+    "csv missing column": (lambda f, t: _write(t, [ln.replace("kappa_rail_left_1pm", "kappa_rail_lft")
+                                                   for ln in Path(f["csv"]).read_text().splitlines()],
+                                               "b.csv"), "column kappa_rail_left_1pm is missing"),
     "csv narrow": (lambda f, t: _write(t, [ln for ln in Path(f["csv"]).read_text().splitlines()
                                            if ln.startswith(("#", "y_mm")) or abs(float(ln.split(",")[0])) < 2.05],
                                        "c.csv"), "the shifts run from -2 to 2 mm"),
@@ -269,3 +271,42 @@ def test_nonlinear_stability_on_a_table_is_that_tables(tmp_path, capsys):
     lin = resolve_contact(v, wheel="S1002", rail="60E1", inclination="1:40", gauge=1.435,
                           flange_back=1.36)
     assert got["equivalent_conicity"] == pytest.approx(lin.conicity, rel=1e-9)
+
+
+def test_a_table_that_stops_before_the_flanges_is_refused_for_nonlinear_runs(tmp_path, capsys):
+    """A table cut to +-4 mm covers the EN 15302 linearisation (linear runs take it) but not the
+    motion of a nonlinear run, whose wheelsets would leave it at the first large cycle and count as
+    hunting: one line naming its span, exit 2, before anything is run (found in review)."""
+    setup = ["--wheel", "S1002", "--rail", "60E1", "--inclination", "1:40", "--gauge", "1435",
+             "--flange-back", "1360"]
+    full = tmp_path / "t.csv"
+    assert main(["contact", *setup, "--out", str(full)]) == 0
+    lines = full.read_text(encoding="utf-8").splitlines()
+    body = [ln for ln in lines if not ln.startswith("#")]
+    cut = [ln for ln in lines if ln.startswith("#")] + body[:1] + [
+        r for r in body[1:] if abs(float(r.split(",")[0])) <= 4.0]
+    (tmp_path / "pm4.csv").write_text("\n".join(cut) + "\n", encoding="utf-8")
+    capsys.readouterr()
+    assert main(["stability", "--vehicle", "manchester-benchmark", "--contact-table",
+                 str(tmp_path / "pm4.csv"), "--speeds", "100:200:50"]) == 0
+    capsys.readouterr()
+    assert main(["stability", "--nonlinear", "--vehicle", "manchester-benchmark", "--contact-table",
+                 str(tmp_path / "pm4.csv"), "--speeds", "100,200"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "(-4 to 4 mm) reach no flange contact" in err[0]
+
+
+def test_the_vehicle_files_amplitude_reaches_the_nonlinear_twin(files, tmp_path):
+    """`[lateral.contact] amplitude` beside `table`: the linear runs' conicity (EN 15302 at that
+    amplitude) is the nonlinear coach's linear twin's too (it fell back to 3 mm: found in review)."""
+    from ridesim.nonlinear.coach import nonlinear_contact
+
+    path = tmp_path / "v.toml"
+    path.write_text('base = "manchester-benchmark"\nreplace = ["lateral.contact"]\n'
+                    f'[lateral.contact]\ntable = "{files["csv"]}"\namplitude = 0.002\n',
+                    encoding="utf-8")
+    v = load_vehicle(str(path))
+    ct, _ = nonlinear_contact(v)
+    assert ct.conicity == v.lateral.contact.conicity
+    assert ct.conicity == pytest.approx(
+        linearise_table(read_contact_table(files["csv"]), 2e-3, 1.0).conicity)

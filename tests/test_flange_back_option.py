@@ -14,7 +14,12 @@ STANDARD = ["--wheel", "S1002", "--rail", "60E1", "--inclination", "1:40", "--ga
 def test_standard_gauge_on_a_broad_gauge_preset_is_refused_without_the_option(capsys):
     assert main(["stability", "--vehicle", "lhb-tare", *STANDARD, "--speeds", "100,200"]) == 2
     err = capsys.readouterr().err
-    assert "flange_back = 1600 mm must be less than the gauge 1435 mm" in err
+    assert "flange_back = 1600 mm on a gauge of 1435 mm" in err and "--flange-back MM" in err
+    # and a flange-back distance a few mm inside the gauge, which the old check let through into
+    # nonsense (a 487 mm rolling radius, found in review), is refused too
+    assert main(["stability", "--vehicle", "lhb-tare", *STANDARD, "--flange-back", "1420",
+                 "--speeds", "100,200"]) == 2
+    assert "must be 20-250 mm" in capsys.readouterr().err
 
 
 def test_flange_back_mends_it_and_reaches_the_mounting(capsys):

@@ -101,7 +101,12 @@ def test_a_wheelset_resting_off_centre_does_not_hunt():
     amp, rate, cycle, freq = decay(1.2e-3 + 1e-7 * np.exp(-0.1 * t), dt, 0)
     assert math.isnan(freq) and classify(amp, rate, cycle, freq) == "decays"
     amp, rate, cycle, freq = decay(1.2e-3 + 1e-9 * np.sin(2 * np.pi * 3 * t), dt, 0)
-    assert classify(amp, rate, cycle, freq) == "decays"            # below the 0.01 mm floor
+    assert classify(amp, rate, cycle, freq) == "decays"            # below the 0.1 mm floor
+    # a drift above the floor with no oscillation: no frequency, no hunting (guards the
+    # frequency test of classify, which the floor alone would not)
+    amp, rate, cycle, freq = decay(1.2e-3 + 1e-4 * t, dt, 0)       # 0.1 mm/s, steadily
+    assert amp > 1e-4 and abs(rate) < 1e-3 and math.isnan(freq)
+    assert classify(amp, rate, cycle, freq) == "decays"
 
 
 def test_alignment_pulse_reaches_each_wheelset_delayed_by_its_position(manchester):
@@ -356,7 +361,9 @@ def test_on_a_supercritical_cone_the_fold_is_the_hopf_point():
     b = bifurcation(None, [vc * f for f in (0.9, 0.95, 1.0 - 1e-9, 1.05, 1.1)], builder=build)
     assert b.linear.speed == pytest.approx(vc, rel=1e-6)
     assert b.critical_speed == pytest.approx(vc, abs=1.0 / 3.6)
-    assert b.onset == pytest.approx(vc, rel=1e-6)       # the small pulse grows from V_c on
+    # the small pulse's onset: the grid speed just below V_c, whose growth rate lies within the
+    # +-0.01 1/s "steady" band (the fold itself is 0.5 km/h above V_c, within the refinement)
+    assert b.onset == pytest.approx(vc, rel=1e-6)
     amp = {round(p.speed / vc, 2): p.amplitude for p in b.down if p.hunting}
     assert amp[1.1] > amp[1.05] > 0.0                   # the supercritical shape
 

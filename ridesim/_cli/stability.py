@@ -34,13 +34,15 @@ def register(sub):
     _checks.profile_options(p)
     p.add_argument("--nonlinear", action="store_true",
                    help="the nonlinear coach instead (ridesim.nonlinear.bifurcation): the bifurcation "
-                        "diagram (limit-cycle amplitude against speed after a 6 mm alignment pulse "
-                        "stepping down and a 0.5 mm one stepping up), the nonlinear critical speed "
-                        "beside the linear one at the contact's equivalent conicity, and EN 14363's "
-                        "running-stability assessment of each run; the contact is the profiles "
-                        "of --wheel/--rail/--inclination/--gauge (the others from the vehicle "
-                        "file), the equivalent cone of --conicity L (one value), or else the file's "
-                        "[lateral.contact] (its profiles, or the cone of its given conicity); "
+                        "diagram by continuation (a 6 mm alignment pulse at the top speed, each "
+                        "lower speed continued from the last one's final state, the fold refined; a "
+                        "0.5 mm pulse at each speed stepping up), the nonlinear critical speed (the "
+                        "fold) beside the linear one at the contact's equivalent conicity, and EN "
+                        "14363's running-stability assessment of each run; the contact is the "
+                        "profiles of --wheel/--rail/--inclination/--gauge/--flange-back (the others "
+                        "from the vehicle file), a table of --contact-table FILE, the equivalent "
+                        "cone of --conicity L (one value), or else the file's [lateral.contact] (its "
+                        "profiles or table, or the cone of its given conicity); "
                         "--speeds defaults to a grid from 40 km/h to 1.25 times the larger linear "
                         "critical speed (pure or Maxwell yaw dampers)")
     p.add_argument("--friction", type=float, metavar="MU",

@@ -73,6 +73,11 @@ def inclination_label(angle: float) -> str:
     return "0" if angle == 0.0 else f"1:{1.0 / math.tan(angle):.4g}"
 
 
+#: Plausible gauge less flange-back distance [m], generously: twice a flange's thickness and the
+#: flangeway clearance, about 75 mm on standard and Indian broad gauge (1435 - 1360, 1676 - 1600).
+FLANGEWAY = (0.020, 0.250)
+
+
 @dataclass(frozen=True)
 class Mounting:
     """How the profiles sit on the track (SI units; defaults: the Manchester benchmark)."""
@@ -91,9 +96,13 @@ class Mounting:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
                 raise InputError(f"{name} = {v!r} [{unit}] is outside {lo:g}-{hi:g} {unit} (SI units: "
                                  f"a gauge of 1435 mm is 1.435)")
-        if not self.flange_back < self.gauge:
-            raise InputError(f"flange_back = {self.flange_back * 1e3:g} mm must be less than the gauge "
-                             f"{self.gauge * 1e3:g} mm")
+        gap = self.gauge - self.flange_back
+        if not (FLANGEWAY[0] <= gap <= FLANGEWAY[1]):
+            raise InputError(f"flange_back = {self.flange_back * 1e3:g} mm on a gauge of "
+                             f"{self.gauge * 1e3:g} mm: the gauge less the flange-back distance must be "
+                             f"{FLANGEWAY[0] * 1e3:g}-{FLANGEWAY[1] * 1e3:g} mm (about 75: 1360 mm on "
+                             "1435, 1600 on 1676); give the flange backs with --flange-back MM (or "
+                             "flange_back in the vehicle file)")
 
     @classmethod
     def indian_broad_gauge(cls, **kw) -> "Mounting":

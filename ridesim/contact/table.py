@@ -59,10 +59,19 @@ def read_table(path) -> tuple[dict, dict]:
     if i >= len(lines):
         raise InputError(f"{path}: no header line")
     cols = lines[i].split(",")
-    try:
-        data = np.array([[float(v) for v in ln.split(",")] for ln in lines[i + 1:] if ln.strip()])
-    except ValueError:
-        raise InputError(f"{path}: a row is not all numbers") from None
+    rows = []
+    for n, ln in enumerate(lines[i + 1:], start=i + 2):
+        if not ln.strip():
+            continue
+        fields = ln.split(",")
+        if len(fields) != len(cols):
+            raise InputError(f"{path}: line {n} has {len(fields)} values, the header {len(cols)} "
+                             "columns (a file cut short or edited?)")
+        try:
+            rows.append([float(v) for v in fields])
+        except ValueError:
+            raise InputError(f"{path}: line {n} is not all numbers") from None
+    data = np.array(rows)
     if data.ndim != 2 or data.shape[1] != len(cols) or data.shape[0] < 2:
         raise InputError(f"{path}: rows must have {len(cols)} values each, at least 2 rows")
     return {c: data[:, k] for k, c in enumerate(cols)}, meta

@@ -35,7 +35,7 @@ the run after its transient (after the pulse has left the last wheelset, or afte
 s each), A_k half the peak-to-peak of window k:
 
 - the rate rho = ln(A3 / A1) / (2 window) [1/s] (the cycle's growth over the last several periods);
-- **"decays"** when there is no cycle left: A3 below :data:`AMPLITUDE_FLOOR` (0.01 mm) or fewer
+- **"decays"** when there is no cycle left: A3 below :data:`AMPLITUDE_FLOOR` (0.1 mm) or fewer
   than two periods in the three windows (a wheelset resting off-centre on a nearly cylindrical
   contact does not hunt);
 - **"steady"** when |rho| <= :data:`RATE_TOLERANCE` (0.01 1/s: a time constant over 100 s), or when
@@ -47,12 +47,15 @@ s each), A_k half the peak-to-peak of window k:
   classified again: near the fold a dying cycle lingers, and a cycle continued from another speed
   first settles;
 - **"decays"** otherwise. A run that leaves the wheel-rail table hunts ("left the table": flange
-  climbing on profiles, a shift beyond 100 mm on the cone); a run whose Newton iterations fail is
-  run again at half the time step, and if it fails again it is "not converged", neither.
+  climbing on profiles, a shift beyond 100 mm on the cone; a table from a file must reach the
+  flanges, :func:`ridesim.nonlinear.coach.nonlinear_contact`); a run whose Newton iterations fail
+  is run again at half the time step, and if it fails again it is "not converged", neither (a
+  continuation of a slow decay that fails is "not converged" at once).
 
 On the equivalent cone without saturation (a linear system) rho is the least-damped mode's
 Re lambda and the tolerance moves the fold by RATE_TOLERANCE / (d Re lambda / d V), 0.25 km/h on
-manchester-benchmark at conicity 0.1; with saturation the branch is supercritical there and the
+manchester-benchmark at conicity 0.1. With saturation that coach is subcritical (every hunting run
+leaves the cone's table); a single wheelset on a cone with saturation is supercritical, and its
 fold is the Hopf point (tests/test_nonlinear_stability.py).
 
 **Linear critical speeds** beside it: :func:`ridesim.stability.critical_speed` of the linear coach
@@ -176,7 +179,9 @@ def _refine_fold(point, low, below: float, tolerance: float, runs: list):
     state so far, until the step is below ``tolerance`` [m/s]. Every decay is so tested from a
     state at most one step above it: the speed ``below`` itself was reached by a jump of a whole
     grid step, which can leave the branch's basin near a fold (DYTSI's Cooperrider car: a 30 km/h
-    jump loses at 190 km/h a cycle that smaller steps carry down to 180). Returns (fold [m/s],
+    jump loses at 190 km/h a cycle that smaller steps carry down to 180). A speed that decayed
+    is tried again from each nearer hunting state (so it costs some 1.5 times a bisection's runs).
+    Returns (fold [m/s],
     (highest decay tested, fold), speed where Newton failed or None); ``runs`` collects the runs."""
     V, state, step = low.speed, low.state, 0.5 * (low.speed - below)
     lo = below

@@ -150,8 +150,15 @@ def nonlinear_contact(vehicle, conicity: float | None = None, **overrides):
             named = next(k for k, v in overrides.items() if v is not None)
             raise InputError(f"a contact table ({table_path}) and the profile key {named} exclude "
                              "each other: the contact comes from a table or from profiles, not both")
-        ct = resolve_contact(vehicle, table=table_path, table_sha256=sha)
+        ct = resolve_contact(vehicle, table=table_path, table_sha256=sha,
+                             amplitude=given.get("amplitude"))
         table = table_from_file(table_path, q0, sha256=sha)
+        if not table.flange:
+            lo, hi = table.span_mm
+            raise InputError(f"contact table {table_path}: its shifts ({lo:g} to {hi:g} mm) reach no "
+                             "flange contact on both wheels (a contact angle above 1 rad); a "
+                             "nonlinear run needs the table out to the flanges, else a wheelset "
+                             "leaves it at the first large motion")
     elif not profiles_given and "conicity" in given:
         return lat.contact, cone_table(lat.contact, q0)
     else:

@@ -126,6 +126,10 @@ def _initial(coach, etas, initial, n, N, nd):
         for i, st in enumerate(states):
             q, qd = np.asarray(st.q, dtype=float), np.asarray(st.qd, dtype=float)
             x, xd = np.asarray(st.damper_x, dtype=float), np.asarray(st.damper_xd, dtype=float)
+            if N == n and q.shape == (n + coach.wsi.shape[0],):
+                raise InputError(f"an initial state with the wheelsets' spin ({q.size} coordinates) "
+                                 f"for a coach without it ({n}): give CoachState(q[:{n}], qd[:{n}], "
+                                 "...), or build the coach with spin")
             if q.shape not in ((n,), (N,)) or qd.shape != q.shape or x.shape != (nd,) or xd.shape != (nd,):
                 raise InputError(f"an initial state must have {N} coordinates and rates ({n} without "
                                  f"spin) and {nd} damper values, got {q.shape}, {qd.shape}, {x.shape}")
@@ -203,7 +207,8 @@ def step_coach(coach, etas, eta_dots, dt: float, outputs, keep_states: bool = Fa
         if code == kernel.BEYOND_TABLE:
             lo, hi = t.span_mm
             what = ("flange climbing: the wheel rides up its flange, a derailment in this model"
-                    if t.flange else "the equivalent cone has no flange to stop it")
+                    if t.flange else "the equivalent cone has no flange to stop it"
+                    if t.source.startswith("equivalent cone") else "the table ends before a flange")
             raise LeftTable(f"a wheelset's shift left the wheel-rail table ({lo:g} to {hi:g} mm) at "
                              f"{when} at {coach.speed * 3.6:g} km/h ({what}); the run is refused")
         if code == kernel.NOT_CONVERGED:

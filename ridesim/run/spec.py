@@ -53,6 +53,11 @@ REALISATIONS = ("wheel-fft", "profile")
 CONTACT_MODELS = ("linear", "nonlinear")
 
 
+#: Revision of the nonlinear coach's equations, part of a nonlinear run's key: 2 since issue 30
+#: (wheelset spin, the weight's moment in the wheel loads, f23 with the file's f22 ratio).
+NONLINEAR_MODEL_REVISION = 2
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """Everything that defines one run (and so its identity in a result file)."""
@@ -95,6 +100,10 @@ class RunSpec:
             del d["contact"]      # a run on the file's own contact keeps the key it had
         if d["contact_model"] == "linear":
             del d["contact_model"]   # so does a linear run
+        else:
+            # the nonlinear model's revision: runs made before issue 30 (no wheelset spin, no W y
+            # in the wheel loads, f23 at the table's own level) are not taken for today's
+            d["nonlinear_model"] = NONLINEAR_MODEL_REVISION
         if d["friction"] is None:
             del d["friction"]
         return hashlib.sha1(json.dumps(d, sort_keys=True, default=list).encode()).hexdigest()[:16]

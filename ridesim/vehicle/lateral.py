@@ -279,6 +279,8 @@ def _contact(c: dict, wheelset_mass, running_mass, errors: list):
         except RidesimError as exc:
             errors.append(f"lateral.contact.table: {exc}")
             return None, None, None, None
+        if "amplitude" in c:
+            given["amplitude"] = c["amplitude"]   # the nonlinear coach's linear twin takes it too
         return ct, None, given, (c["table"], sha)
     if "rolling_radius" not in c:
         errors.append("lateral.contact.rolling_radius is missing [m] (needed unless the contact "
