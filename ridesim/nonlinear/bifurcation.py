@@ -49,8 +49,8 @@ s each), A_k half the peak-to-peak of window k:
 - **"decays"** otherwise. A run that leaves the wheel-rail table hunts ("left the table": flange
   climbing on profiles, a shift beyond 100 mm on the cone; a table from a file must reach the
   flanges, :func:`ridesim.nonlinear.coach.nonlinear_contact`); a run whose Newton iterations fail
-  is run again at half the time step, and if it fails again it is "not converged", neither (a
-  continuation of a slow decay that fails is "not converged" at once).
+  is run again at half the time step (a continuation of a slow decay too), and if it fails again
+  it is "not converged", neither.
 
 On the equivalent cone without saturation (a linear system) rho is the least-damped mode's
 Re lambda and the tolerance moves the fold by RATE_TOLERANCE / (d Re lambda / d V), 0.25 km/h on

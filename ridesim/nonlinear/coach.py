@@ -215,7 +215,7 @@ def build_coach(vehicle, speed: float, friction: float = DEFAULT_FRICTION, conta
     ``spin``: each wheelset's rotation perturbation is a coordinate, with the polar moment of
     inertia ``[lateral.wheelsets] spin_inertia`` (default :data:`DEFAULT_SPIN_INERTIA`), driven by
     the longitudinal creep forces' moment about the axle; False holds every wheelset at V / r0
-    (ridesim 0.3's nonlinear coach). ``roll_rate``: include the wheelset's roll rate in the
+    (the nonlinear coach before issue 30). ``roll_rate``: include the wheelset's roll rate in the
     lateral creepage (as DYTSI does; docs/nonlinear-model.md says what it changes)."""
     from ..lateral import assemble_lateral, lateral_parts, require_lateral
 

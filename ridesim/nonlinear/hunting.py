@@ -190,14 +190,19 @@ def run_point(vehicle, speed: float, disturbance: float, contact, table, frictio
         if outcome != "slow" or extensions <= 0:
             break
         extensions -= 1
-        try:
-            res, begin = _segment(coach, res.final[0], 0.0, duration, dt)
-        except LeftTable:
-            return BranchPoint(speed, disturbance, math.nan, math.inf, math.nan, "left the table",
-                               {}, math.nan, dt, total + duration, start, None)
-        except NotConverged:
-            return BranchPoint(speed, disturbance, math.nan, math.nan, math.nan, "not converged",
-                               {}, math.nan, dt, total + duration, start, None)
+        last = res.final[0]
+        for attempt in range(retries + 1):   # as the first segment: half the step after a failure
+            try:
+                res, begin = _segment(coach, last, 0.0, duration, dt)
+                break
+            except LeftTable:
+                return BranchPoint(speed, disturbance, math.nan, math.inf, math.nan,
+                                   "left the table", {}, math.nan, dt, total + duration, start, None)
+            except NotConverged:
+                if attempt == retries:
+                    return BranchPoint(speed, disturbance, math.nan, math.nan, math.nan,
+                                       "not converged", {}, math.nan, dt, total + duration, start, None)
+                dt *= 0.5
         total += duration
     outcome = "decays" if outcome == "slow" else outcome
     hunts = outcome in HUNTING
