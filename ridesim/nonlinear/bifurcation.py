@@ -243,15 +243,12 @@ def bifurcation(vehicle, speeds, contact=None, table=None, friction: float | Non
     planned = (2 if up else 1) * v.size   # the refinement's runs come on top
     done = [0]
 
-    def point(V, state=None, a=large, start_note="pulse"):
-        a = large if a is None else a
-        coach = builder(float(V))
-        if state is None:
-            p = run_point(vehicle, float(V), a, contact, table, friction, first_duration, dt,
-                          coach=coach, start=start_note)
-        else:
-            p = run_point(vehicle, float(V), 0.0, contact, table, friction, duration, dt,
-                          state=state, start=start_note, coach=coach)
+    def point(V, state=None, a=None, start_note="pulse"):
+        """A run at V: from ``state`` (continued), else after a pulse of ``a`` (default large)."""
+        fresh = state is None
+        p = run_point(vehicle, float(V), (large if a is None else a) if fresh else 0.0, contact,
+                      table, friction, first_duration if fresh else duration, dt, state=state,
+                      start=start_note, coach=builder(float(V)))
         done[0] += 1
         if progress is not None:
             progress(done[0], max(planned, done[0]))

@@ -155,6 +155,23 @@ def _segment(coach, state, disturbance, duration, dt):
     return res, begin
 
 
+def _segment_retried(coach, state, disturbance, duration, dt, retries):
+    """:func:`_segment`, run again with half the time step after a failed Newton step, up to
+    ``retries`` times: (response, first sample of the windows, dt, None), or (None, None, dt,
+    "left the table" / "not converged")."""
+    from .step import LeftTable, NotConverged
+
+    for attempt in range(retries + 1):
+        try:
+            return (*_segment(coach, state, disturbance, duration, dt), dt, None)
+        except LeftTable:
+            return None, None, dt, "left the table"
+        except NotConverged:
+            if attempt == retries:
+                return None, None, dt, "not converged"
+            dt *= 0.5
+
+
 def run_point(vehicle, speed: float, disturbance: float, contact, table, friction: float,
               duration: float = FIRST_DURATION, dt: float = DT, retries: int = RETRIES,
               state=None, start: str = "pulse", extensions: int = EXTENSIONS, coach=None) -> BranchPoint:
@@ -166,44 +183,23 @@ def run_point(vehicle, speed: float, disturbance: float, contact, table, frictio
     needs 0.5 ms: manchester-benchmark, S1002 / 60E1 at 1:40, 170 km/h)."""
     from .coach import build_coach
     from .safety import assess_coach
-    from .step import LeftTable, NotConverged
 
     coach = coach or build_coach(vehicle, speed, friction, contact, table)   # vehicle None: coach given
-    total = 0.0
-    for attempt in range(retries + 1):
-        try:
-            res, begin = _segment(coach, state, disturbance, duration, dt)
-            break
-        except LeftTable:
-            return BranchPoint(speed, disturbance, math.nan, math.inf, math.nan, "left the table",
-                               {}, math.nan, dt, duration, start, None)
-        except NotConverged:
-            if attempt == retries:
-                return BranchPoint(speed, disturbance, math.nan, math.nan, math.nan,
-                                   "not converged", {}, math.nan, dt, duration, start, None)
-            dt *= 0.5
-    total += duration
+    total, seg_state, seg_pulse = 0.0, state, disturbance
     while True:
+        res, begin, dt, failed = _segment_retried(coach, seg_state, seg_pulse, duration, dt, retries)
+        total += duration
+        if failed is not None:
+            rate = math.inf if failed == "left the table" else math.nan
+            return BranchPoint(speed, disturbance, math.nan, rate, math.nan, failed, {}, math.nan,
+                               dt, total, start, None)
         one = {k: dict(h, data=h["data"][0]) for k, h in res.extra.items()}
         amp, rate, cycle, freq, lead = _largest(one["wheelset_shift"]["data"], dt, begin)
         outcome = classify(amp, rate, cycle, freq)
         if outcome != "slow" or extensions <= 0:
             break
         extensions -= 1
-        last = res.final[0]
-        for attempt in range(retries + 1):   # as the first segment: half the step after a failure
-            try:
-                res, begin = _segment(coach, last, 0.0, duration, dt)
-                break
-            except LeftTable:
-                return BranchPoint(speed, disturbance, math.nan, math.inf, math.nan,
-                                   "left the table", {}, math.nan, dt, total + duration, start, None)
-            except NotConverged:
-                if attempt == retries:
-                    return BranchPoint(speed, disturbance, math.nan, math.nan, math.nan,
-                                       "not converged", {}, math.nan, dt, total + duration, start, None)
-                dt *= 0.5
-        total += duration
+        seg_state, seg_pulse = res.final[0], 0.0   # continued from where it stopped
     outcome = "decays" if outcome == "slow" else outcome
     hunts = outcome in HUNTING
     stability = {}
