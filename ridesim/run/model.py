@@ -74,7 +74,7 @@ class LinearModel:
         nt = int(round((spec.settle + spec.duration) / spec.dt)) + 1
         lateral_speed = spec.speed_kmh if spec.direction == "lateral" else None
         return (spec.vehicle, spec.load, spec.equipment, spec.direction, lateral_speed, spec.dt, nt,
-                spec.keep_states, spec.contact, spec.alignment)
+                spec.keep_states, spec.contact, spec.alignment, spec.vehicle_values)
 
     def system(self, spec: RunSpec, cache: dict):
         """(vehicle, LinearSystem) of a run, cached in ``cache``."""
@@ -142,11 +142,12 @@ class NonlinearLateralModel:
 
         friction = DEFAULT_FRICTION if spec.friction is None else spec.friction
         k = ("nonlinear", spec.vehicle, spec.load, spec.speed_kmh, spec.contact, friction,
-             bool(spec.alignment))
+             bool(spec.alignment), spec.vehicle_values)
         if k not in cache:
-            tk = ("wheel-rail table", spec.vehicle, spec.load, spec.contact)
+            tk = ("wheel-rail table", spec.vehicle, spec.load, spec.contact, spec.vehicle_values)
             if tk not in cache:
-                vehicle = load_vehicle(resolve_load_case(spec.vehicle, spec.load))
+                vehicle = load_vehicle(resolve_load_case(spec.vehicle, spec.load),
+                                       spec.vehicle_values)
                 from ..lateral import require_lateral
 
                 require_lateral(vehicle)

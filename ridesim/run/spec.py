@@ -92,6 +92,10 @@ class RunSpec:
     #: pairs: ("file", path) and ("sha256", its hash) of a section file, or ("cant_mm", h) and
     #: ("radius_m", R) of one steady curve (:mod:`ridesim.run.curving`); () on tangent track
     alignment: tuple = ()
+    #: the vehicle file's numbers replaced, as sorted (dotted key, value) pairs
+    #: (:mod:`ridesim.vehicle.values`; a sample of an uncertainty study, issue 33); () for the
+    #: file as it is
+    vehicle_values: tuple = ()
 
     def key(self) -> str:
         """Stable hash of the definition: equal keys mean the same run (used by ``--resume``)."""
@@ -113,6 +117,8 @@ class RunSpec:
             del d["friction"]
         if not d["alignment"]:
             del d["alignment"]    # a run on tangent track keeps the key it had before curving
+        if not d["vehicle_values"]:
+            del d["vehicle_values"]   # so does a run of the file as it is
         return hashlib.sha1(json.dumps(d, sort_keys=True, default=list).encode()).hexdigest()[:16]
 
     def name(self) -> str:

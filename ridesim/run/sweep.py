@@ -275,13 +275,24 @@ def run_sweep(specs, on_result=None, progress=None, batch: int = 8, keep: bool =
                         lambda fraction, base=done, size=len(b.indices): progress(base + fraction * size, total))
             deliver(run_batch(b, on_chunk, systems, histories))
         return results
-    _run_on(executor, batches, deliver, retries, histories)
+    run_tasks(executor, run_batch, batches, deliver, retries, args=(None, None, histories),
+              describe=lambda b: f"a batch of {len(b.indices)} runs")
     return results
 
 
-def _run_on(executor, batches, deliver, retries, histories):
-    """Submit every batch, deliver each outcome as it completes, resubmit a batch whose worker
-    failed (up to ``retries`` times); on an input error cancel the rest and raise it."""
+def run_tasks(executor, fn, tasks, deliver, retries: int = 2, args: tuple = (),
+              describe=lambda task: "a task"):
+    """Run ``fn(task, *args)`` for every task on ``executor`` and ``deliver(outcome)`` each result
+    in this process as it completes: the sweep engine's submission, shared by every study that
+    runs through it (:func:`run_sweep`'s batches, :mod:`ridesim.sensitivity`'s samples).
+
+    A task whose worker failed for a reason other than its input (a worker that died, a lost
+    connection) is submitted again, up to ``retries`` times; an input error (InputError,
+    ParameterError, OutOfMemoryError) cancels the rest and is raised. ``describe(task)`` names a
+    task in the error of one that failed for good (a RuntimeError). A
+    :class:`~concurrent.futures.ProcessPoolExecutor` that forks its workers is refused (OpenMP
+    kills a forked child of a process whose compiled kernel has started its threads).
+    """
     from concurrent.futures import ProcessPoolExecutor
 
     context = getattr(executor, "_mp_context", None)
@@ -290,22 +301,21 @@ def _run_on(executor, batches, deliver, retries, histories):
         raise InputError("a ProcessPoolExecutor that forks its workers cannot run ridesim's "
                          "compiled kernel (OpenMP kills a forked child): create it with "
                          "mp_context=multiprocessing.get_context('spawn')")
-    pending = {executor.submit(run_batch, b, None, None, histories): (b, 0) for b in batches}
+    pending = {executor.submit(fn, t, *args): (t, 0) for t in tasks}
     try:
         while pending:
             finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
             for fut in finished:
-                b, tries = pending.pop(fut)
+                t, tries = pending.pop(fut)
                 try:
                     outcome = fut.result()
                 except _INPUT_ERRORS:
                     raise
                 except Exception as exc:
                     if tries >= retries:
-                        raise RuntimeError(f"a batch of {len(b.indices)} runs failed {tries + 1} "
-                                           f"times on the executor ({type(exc).__name__}: {exc})"
-                                           ) from exc
-                    pending[executor.submit(run_batch, b, None, None, histories)] = (b, tries + 1)
+                        raise RuntimeError(f"{describe(t)} failed {tries + 1} times on the "
+                                           f"executor ({type(exc).__name__}: {exc})") from exc
+                    pending[executor.submit(fn, t, *args)] = (t, tries + 1)
                     continue
                 deliver(outcome)
     finally:

@@ -58,8 +58,10 @@ def system_for(spec: RunSpec, cache: dict):
         k += (spec.contact,)
     if spec.alignment:
         k += ("curve",)
+    if spec.vehicle_values:
+        k += (spec.vehicle_values,)
     if k not in cache:
-        vehicle = load_vehicle(resolve_load_case(spec.vehicle, spec.load))
+        vehicle = load_vehicle(resolve_load_case(spec.vehicle, spec.load), spec.vehicle_values)
         if lateral:
             from ..lateral import assemble_lateral
 

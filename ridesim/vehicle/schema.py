@@ -295,9 +295,15 @@ def _format(where: str, errors: list[str]) -> str:
     return f"{where}: {len(errors)} problems:\n  - " + "\n  - ".join(errors)
 
 
-def load_vehicle(name_or_path="lhb-tare") -> Vehicle:
-    """Load a vehicle from a preset name (see :func:`ridesim.parameters.preset_names`) or a TOML path."""
+def load_vehicle(name_or_path="lhb-tare", values=()) -> Vehicle:
+    """Load a vehicle from a preset name (see :func:`ridesim.parameters.preset_names`) or a TOML
+    path; ``values``, (dotted key, number) pairs or a dict, replace the file's own numbers first
+    (:func:`ridesim.vehicle.values.with_values`: a sample of an uncertainty study)."""
     from ..parameters import load_parameters
 
     data, origin = load_parameters(name_or_path)
+    if values:
+        from .values import with_values
+
+        data = with_values(data, values)
     return vehicle_from_dict(data, origin)
