@@ -20,7 +20,7 @@ from .errors import RidesimError
 #: Subcommands, in the order ``ridesim --help`` lists them; each in ``ridesim._cli.<name>`` with
 #: ``-`` written ``_``.
 COMMANDS = ("simulate", "curve", "modes", "modes-import", "stability", "contact", "conicity", "track", "comfort",
-            "info", "compare", "study", "design", "report")
+            "info", "compare", "study", "design", "sensitivity", "report")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -430,3 +430,10 @@ def plot_curving(table: dict, path):
     save_figure(fig, path)
     plt.close(fig)
     return path
+
+
+def plot_sensitivity(out: dict, outputs=None, path=None):
+    """:func:`ridesim.plotting.sensitivity.plot_sensitivity` (the study's indices and outputs)."""
+    from .sensitivity import plot_sensitivity as plot
+
+    return plot(out, outputs, path)

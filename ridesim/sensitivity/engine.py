@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .analyse import CONFIDENCE
+
 #: Target seconds of computing per task (the grain chosen from the evaluator's estimate): long
 #: enough that a task's transfer and scheduling (milliseconds on Dask) are a small share.
 TASK_SECONDS = 2.0
@@ -72,6 +74,15 @@ class StudyResult:
     notes: np.ndarray
     analysis: list
     computed: int          #: rows computed by this call (the others came from the file)
+
+    def to_dict(self) -> dict:
+        """JSON-ready: the study (vehicle, method, samples, parameters) and each output's
+        analysis (what ``--json`` prints, the plot and the report take)."""
+        s = self.study
+        return {"vehicle": getattr(s.model, "vehicle", s.model.definition().get("function")),
+                "method": s.method, "samples": s.samples, "rows": s.rows,
+                "computed": self.computed, "seed": s.seed, "confidence": CONFIDENCE,
+                "parameters": [p.to_dict() for p in s.parameters], "outputs": self.analysis}
 
 
 def run_study(study, path=None, executor=None, resume: bool = False, overwrite: bool = False,
