@@ -135,6 +135,12 @@ _SCHEMA = {
 _REQUIRED_TABLES = ("car_body", "bogies", "wheelsets", "primary", "secondary", "contact")
 
 
+def lateral_entry(table: str, key: str) -> tuple | None:
+    """The schema entry ``(kind, required, unit, plausible range or None)`` of ``[lateral.TABLE]
+    KEY``, or None when the schema knows no such key (for the ``[uncertain]`` table's checks)."""
+    return _SCHEMA.get(table, {}).get(key)
+
+
 @dataclass(frozen=True)
 class LateralParameters:
     """The resolved ``[lateral.*]`` tables (SI units; see the module docstring)."""

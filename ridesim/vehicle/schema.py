@@ -7,9 +7,10 @@ Every value is checked on the way in; all problems found are reported at once in
 from __future__ import annotations
 
 from ..errors import ParameterError
-from .lateral import lateral_from_dict
+from .distributions import read_entries
+from .lateral import lateral_entry, lateral_from_dict
 from .model import Bogies, CarBody, Equipment, MOUNTINGS, Payload, Suspension, Vehicle
-from .tables import NUMBER, read_table
+from .tables import NUMBER, format_problems, read_table
 
 # key: (kind, required, unit, plausible range or None). The plausible range catches values given in
 # the wrong unit (MN/m for N/m, t for kg, mm for m); it is deliberately wide.
@@ -73,23 +74,59 @@ _META_SCHEMA = {
     "load_cases": ("table", False, "-", None),
 }
 #: Known top-level sections of a vehicle file (one more model adds its section here); ``lateral``
-#: is checked by :mod:`ridesim.vehicle.lateral`.
+#: is checked by :mod:`ridesim.vehicle.lateral`, ``uncertain`` (the spread of assumed numbers for
+#: an uncertainty study) by :mod:`ridesim.vehicle.distributions`.
 _TOP = {"meta", "car_body", "bogies", "wheelsets", "primary", "secondary", "payload", "equipment",
-        "lateral"}
+        "lateral", "uncertain"}
+
+
+def schema_entry(key: str) -> tuple | None:
+    """The schema entry ``(kind, required, unit, plausible range or None)`` of a dotted vehicle key
+    (``primary.stiffness``, ``lateral.contact.f11``, ``equipment.NAME.mass``), or None when the
+    schema knows no such key."""
+    parts = key.split(".") if isinstance(key, str) else []
+    if len(parts) == 3 and parts[0] == "lateral":
+        return lateral_entry(parts[1], parts[2])
+    if len(parts) == 3 and parts[0] == "equipment":
+        return _EQUIPMENT_SCHEMA.get(parts[2])
+    if len(parts) == 2:
+        return {**_SCHEMA, "meta": _META_SCHEMA}.get(parts[0], {}).get(parts[1])
+    return None
 
 
 def vehicle_from_dict(data: dict, origin: str = "") -> Vehicle:
     """Build and check a :class:`Vehicle` from a parameter dictionary (the TOML layout).
+
+    An ``[uncertain]`` table's entries are checked too (their syntax, keys and bounds:
+    :func:`ridesim.vehicle.distributions.read_entries`); the vehicles at each entry's extreme
+    values are built only by :func:`ridesim.vehicle.uncertain.read_uncertain`, which a study calls
+    before it samples, so that loading such a file stays as cheap as loading any.
 
     Raises
     ------
     ParameterError
         Listing every problem found, each naming its key.
     """
-    where0 = origin or "parameters"
     errors: list[str] = []
+    vehicle = _build(data, origin, errors)
+    if errors:
+        raise ParameterError(format_problems(origin or "parameters", errors))
+    return vehicle
+
+
+def vehicle_problems(data: dict, origin: str = "") -> list[str]:
+    """Every problem :func:`vehicle_from_dict` would report for ``data``, as a list ([] when the
+    vehicle builds), without raising."""
+    errors: list[str] = []
+    _build(data, origin, errors)
+    return errors
+
+
+def _build(data: dict, origin: str, errors: list) -> Vehicle | None:
+    """The checked :class:`Vehicle` of ``data``, or None with ``errors`` saying why."""
     if not isinstance(data, dict):
-        raise ParameterError(f"{where0}: parameters must be a table")
+        errors.append("parameters must be a table")
+        return None
     for key in data:
         if key not in _TOP:
             errors.append(f"'{key}' is not a known section; sections: {', '.join(sorted(_TOP))}")
@@ -119,8 +156,10 @@ def vehicle_from_dict(data: dict, origin: str = "") -> Vehicle:
         lateral = lateral_from_dict(data["lateral"], tables["wheelsets"].get("mass"),
                                     tables["payload"].get("mass", 0.0), errors,
                                     running_mass=_running_mass(tables, items))
+    if "uncertain" in data:
+        read_entries(data["uncertain"], data, schema_entry, errors)
     if errors:
-        raise ParameterError(_format(where0, errors))
+        return None
 
     cb, bg = tables["car_body"], tables["bogies"]
     length = cb.get("length", 0.0)
@@ -155,7 +194,7 @@ def vehicle_from_dict(data: dict, origin: str = "") -> Vehicle:
     if cb.get("modes") is not None and not errors:
         _check_stations(cb, _shape_points(bg, pl, equipment, length), errors)
     if errors:
-        raise ParameterError(_format(where0, errors))
+        return None
 
     return Vehicle(
         name=str(meta.get("name", origin)),
@@ -289,21 +328,17 @@ def _check_equipment(label: str, e: dict, length: float, errors: list) -> Equipm
     return Equipment(**e)
 
 
-def _format(where: str, errors: list[str]) -> str:
-    if len(errors) == 1:
-        return f"{where}: {errors[0]}"
-    return f"{where}: {len(errors)} problems:\n  - " + "\n  - ".join(errors)
-
-
 def load_vehicle(name_or_path="lhb-tare", values=()) -> Vehicle:
     """Load a vehicle from a preset name (see :func:`ridesim.parameters.preset_names`) or a TOML
     path; ``values``, (dotted key, number) pairs or a dict, replace the file's own numbers first
-    (:func:`ridesim.vehicle.values.with_values`: a sample of an uncertainty study)."""
+    (:func:`ridesim.vehicle.values.with_values`: a sample of an uncertainty study). A sample is
+    one point of the file's ``[uncertain]`` spread, so that table is dropped before: its
+    ``percent`` entries are relative to the file's own values, not to the sample's."""
     from ..parameters import load_parameters
 
     data, origin = load_parameters(name_or_path)
     if values:
         from .values import with_values
 
-        data = with_values(data, values)
+        data = with_values({k: v for k, v in data.items() if k != "uncertain"}, values)
     return vehicle_from_dict(data, origin)

@@ -83,3 +83,10 @@ def read_table(where: str, table, schema: dict, errors: list) -> dict:
         if value is not None:
             out[key] = value
     return out
+
+
+def format_problems(where: str, errors: list[str]) -> str:
+    """The message of a :class:`~ridesim.errors.ParameterError` listing ``errors`` of ``where``."""
+    if len(errors) == 1:
+        return f"{where}: {errors[0]}"
+    return f"{where}: {len(errors)} problems:\n  - " + "\n  - ".join(errors)
