@@ -26,7 +26,7 @@ def plot_sensitivity(out: dict, outputs=None, path=None):
     keys = [p["key"] for p in out["parameters"]]
     analysed = [o for o in rows if o["indices"] and not any(i.get("constant") for i in o["indices"])]
     fig, (left, right) = plt.subplots(1, 2, figsize=(13.0, max(4.6, 0.28 * len(rows) + 2.0)),
-                                      gridspec_kw={"width_ratios": (1.4, 1.0)})
+                                      gridspec_kw={"width_ratios": (1.4, 1.0)}, layout="constrained")
     sobol = out["method"] == "sobol"
     if len(analysed) == 1 and sobol:
         o = analysed[0]
@@ -49,6 +49,10 @@ def plot_sensitivity(out: dict, outputs=None, path=None):
             grid = grid / np.maximum(grid.max(axis=1, keepdims=True), 1e-300)
         im = left.imshow(grid, aspect="auto", cmap="viridis", vmin=0.0,
                          vmax=max(1.0, float(np.nanmax(grid))) if sobol else 1.0)
+        if grid.size <= 300:   # the values in the cells
+            for (r, c), v in np.ndenumerate(grid):
+                left.text(c, r, f"{v:.2f}", ha="center", va="center", fontsize=6,
+                          color="white" if v < 0.5 else "black")
         left.set_xticks(range(len(keys)), keys, rotation=60, ha="right", fontsize="x-small")
         left.set_yticks(range(len(analysed)), [o["output"] for o in analysed], fontsize="x-small")
         fig.colorbar(im, ax=left, label="total index ST" if sobol else "mu* / largest mu*")
@@ -68,7 +72,7 @@ def plot_sensitivity(out: dict, outputs=None, path=None):
     right.set_yticks(y, names, fontsize="x-small")
     right.invert_yaxis()
     right.axvline(1.0, color="0.6", lw=0.8)
-    right.set_xlabel("output / its mean: 2.5-97.5 % (thin), 25-75 % (thick), median")
+    right.set_xlabel("output / its mean: 2.5-97.5 %, 25-75 %, median")
     right.set_title("distribution of each output", fontsize="medium")
     fig.suptitle(f"{out['vehicle']}: {out['method']}, {out['rows']} samples over "
                  f"{len(keys)} parameters")

@@ -45,7 +45,7 @@ NONLINEAR_GRID_KMH = tuple(range(100, 601, 20))
 #: Costs [s] on one core (lhb-tare, measured order; for the size estimate and the tasks' grain):
 #: per (load, direction, speed) of the FD ride index, per run of 20 s of the time-domain outputs
 #: (linear, nonlinear), per critical speed.
-COSTS = {"ride": 0.008, "ride-td": 0.04, "critical-speed": 0.035, "nonlinear-critical-speed": 2.0,
+COSTS = {"ride": 0.008, "ride-td": 0.04, "critical-speed": 0.06, "nonlinear-critical-speed": 2.0,
          "safety": 0.25}
 
 
