@@ -14,7 +14,10 @@ positive upwards; a pitch angle is positive when the rear (larger x) rises.
 The package follows its stages: :mod:`~ridesim.vehicle.model` (the dataclasses),
 :mod:`~ridesim.vehicle.tables` (one table read against its schema), :mod:`~ridesim.vehicle.schema`
 (the vertical tables' keys, units and checks) and :mod:`~ridesim.vehicle.lateral` (the
-``[lateral.*]`` tables beside them).
+``[lateral.*]`` tables beside them); :mod:`~ridesim.vehicle.values` (a number by its dotted key),
+:mod:`~ridesim.vehicle.distributions` (the ``[uncertain]`` table's entries, checked with the
+file) and :mod:`~ridesim.vehicle.uncertain` (their public face, with the vehicle built at each
+entry's ends: docs/uncertainty.md).
 """
 
 from .model import (MOUNTINGS, Bogies, CarBody, Equipment, Payload, Suspension,  # noqa: F401
