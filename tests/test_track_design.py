@@ -8,12 +8,14 @@ Every reference value names its source; every tolerance says why it is what it i
 
 import math
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
-from scipy.integrate import quad
+from hypothesis import example as pinned
+from scipy.integrate import IntegrationWarning, quad
 
 from ridesim.errors import InputError
 from ridesim.track import design as td
@@ -357,6 +359,10 @@ def test_valid_node_tables_round_trip_through_csv(tmp_path, table):
 
 @settings(max_examples=40, deadline=None)
 @given(table=node_tables(), u=st.floats(0, 1), a=st.floats(-1, 1), b=st.floats(-1, 1))
+@pinned(table=(np.array([0.0, 7.75, 36.75, 92.25, 164.25]),
+                np.array([100.0, 100.0, 2279.0, np.inf, -4632.0]),
+                np.array([54.0, -55.0, -55.0, 0.0, -60.0])),
+         u=0.6511088995321587, a=-0.318359375, b=0.0)   # quad warned of roundoff (CI-red once)
 def test_offsets_are_consistent(table, u, a, b):
     """theta integrated equals v (quad of theta over the nodes' pieces), and the offsets compose:
     theta(s, a + b) = theta(s, a) + theta(s + a, b), v(s, a + b) = v(s, a) + b theta(s, a) +
@@ -376,8 +382,10 @@ def test_offsets_are_consistent(table, u, a, b):
     assert th_ab == pytest.approx(th_a + th_b, abs=1e-9 * (abs(th_a) + abs(th_b) + 1e-12))
     assert v_ab == pytest.approx(v_a + b * th_a + v_b, abs=scale)
     pts = [p for p in x if min(s, t) < p < max(s, t)] or None
-    integral = quad(lambda w: d.offsets(np.array([s]), np.array([w - s]))[1][0, 0], s, t,
-                    points=pts, epsabs=0, epsrel=1e-12, limit=100)[0]
+    with warnings.catch_warnings():   # quad's roundoff note at 1e-12: the 1e-9 check is below
+        warnings.simplefilter("ignore", IntegrationWarning)
+        integral = quad(lambda w: d.offsets(np.array([s]), np.array([w - s]))[1][0, 0], s, t,
+                        points=pts, epsabs=0, epsrel=1e-12, limit=100)[0]
     assert v_a == pytest.approx(integral, rel=1e-9, abs=1e-12)
     # on a steady arc (constant curvature) theta is odd in xi and v even
     arc = steady_curve(abs(radius[0]) if np.isfinite(radius[0]) else 1e3, 0.0)
