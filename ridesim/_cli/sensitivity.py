@@ -197,7 +197,8 @@ def csv_rows(out: dict) -> list:
         common = dict(output=o["output"], unit=o["unit"], samples=o["samples"],
                       mean=dist.get("mean"), sd=dist.get("sd"), q025=q.get("0.025"),
                       q50=q.get("0.5"), q975=q.get("0.975"),
-                      undefined=o.get("undefined", {}).get("count", 0))
+                      undefined=o.get("undefined", {}).get("count", 0),
+                      censored=o.get("censored", {}).get("count", 0))
         for i in o["indices"] or [{}]:
             rows.append({**common, "parameter": i.get("parameter"),
                          **{k: i.get(k) for k in ("S1", "S1_conf", "ST", "ST_conf", "mu_star",
@@ -222,6 +223,10 @@ def text_report(out: dict) -> str:
             head += (f": mean {d['mean']:.4g} {o['unit']}, sd {d['sd']:.3g}, 95 % of samples "
                      f"{q['0.025']:.4g}-{q['0.975']:.4g}")
         lines.append(head)
+        if o.get("censored"):
+            c = o["censored"]
+            lines.append(f"  censored in {c['count']} of {o['samples']} samples: {c['reason']}; the "
+                         "indices are the censored output's")
         if o.get("undefined"):
             u = o["undefined"]
             lines.append(f"  no indices: {u['count']} of {o['samples']} samples undefined ({u['reason']})")

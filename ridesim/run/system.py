@@ -61,7 +61,12 @@ def system_for(spec: RunSpec, cache: dict):
     if spec.vehicle_values:
         k += (spec.vehicle_values,)
     if k not in cache:
-        vehicle = load_vehicle(resolve_load_case(spec.vehicle, spec.load), spec.vehicle_values)
+        # the vehicle itself once per file, load case and values (a study's sample asks for its
+        # systems at many speeds): reading and checking the file costs more than a lateral system
+        vk = ("vehicle", spec.vehicle, spec.load, spec.vehicle_values)
+        if vk not in cache:
+            cache[vk] = load_vehicle(resolve_load_case(spec.vehicle, spec.load), spec.vehicle_values)
+        vehicle = cache[vk]
         if lateral:
             from ..lateral import assemble_lateral
 

@@ -11,6 +11,8 @@ and sigma (Campolongo et al. 2007).
 An output with an undefined value in any sample (NaN: a lateral ride index above the sample's
 critical speed, a critical speed beyond the scan) gets no indices: the estimators need every row
 of the design. It is reported with the count and reason, never with indices of the other rows.
+A censored output (a critical speed beyond its scan, taken at the scan's end) gets the indices of
+the censored output, with the count and reason beside them.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ def analyse(study, Y: np.ndarray, notes: np.ndarray | None = None, unit: np.ndar
 
     ``Y`` (rows, m) in the design's row order; ``unit`` the design (Morris needs it; default
     :meth:`Study.unit_samples`)."""
-    from .outputs import UNDEFINED
+    from .outputs import CENSORED, UNDEFINED
 
     names, units = study.model.names, study.model.units()
     out = []
@@ -46,8 +48,12 @@ def analyse(study, Y: np.ndarray, notes: np.ndarray | None = None, unit: np.ndar
                                    "min": float(good.min()), "max": float(good.max()),
                                    "quantiles": {f"{q:g}": float(v) for q, v in
                                                  zip(QUANTILES, np.quantile(good, QUANTILES))}}
+        codes = np.asarray(notes[:, j]) if notes is not None else np.zeros(y.size, int)
+        censored = np.isin(codes, list(CENSORED)) & ~bad
+        if censored.any():
+            why = sorted({CENSORED[int(c)] for c in codes[censored]})
+            row["censored"] = {"count": int(censored.sum()), "reason": "; ".join(why)}
         if bad.any():
-            codes = np.asarray(notes[:, j]) if notes is not None else np.zeros(y.size, int)
             why = sorted({UNDEFINED.get(int(c), "undefined") for c in codes[bad]})
             row["undefined"] = {"count": int(bad.sum()), "reason": "; ".join(why)}
             row["indices"] = []

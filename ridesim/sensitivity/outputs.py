@@ -21,8 +21,8 @@ An :class:`Output` is one scalar of one sample's vehicle:
     ``delta_q_max``, ``q_max_kn``).
 
 A value the model cannot give is NaN with its reason counted (:data:`UNDEFINED`): a lateral ride
-index above the sample's linear critical speed (the linear model diverges there), a critical
-speed beyond the scan. :class:`VehicleOutputs` evaluates a list of samples (each a dict of dotted
+index above the sample's linear critical speed (the linear model diverges there). A critical
+speed beyond its scan is censored at the scan's end, and counted (:data:`CENSORED`). :class:`VehicleOutputs` evaluates a list of samples (each a dict of dotted
 vehicle keys and values) in the process that runs its task, through the run stage's public names.
 """
 
@@ -101,10 +101,15 @@ def outputs_of(kinds, loads=("tare",), directions=("lateral",), speeds=(160.0,),
     return tuple(out)
 
 
-#: Why an output of a sample is undefined (NaN), by code in :attr:`VehicleOutputs.evaluate`'s notes.
+#: Why an output of a sample is undefined (NaN), by the code :meth:`VehicleOutputs.evaluate`
+#: notes.
 UNDEFINED = {1: "laterally unstable at this speed (above the sample's linear critical speed)",
-             2: "no critical speed within the scan",
              3: "the run failed"}
+#: Why an output of a sample is censored: the value is the scan's end, noted by these codes. A
+#: critical speed beyond the scan is taken at its end (the output is then min(V_crit, top) or
+#: max(V_crit, bottom)), so that the indices are those of the censored output, and say so.
+CENSORED = {2: "stable up to the scan's top speed (the top taken)",
+            4: "hunting down to the scan's lowest speed (the lowest taken)"}
 
 
 @dataclass(frozen=True)
@@ -188,7 +193,7 @@ class VehicleOutputs:
             points = tuple(p.point for p in self.outputs
                            if p.kind == "ride" and (p.load, p.direction, p.speed_kmh) == key)
             spec = self._spec(values, o, points=points)
-            vehicle, system = system_for(spec, {})
+            vehicle, system = system_for(spec, cache.setdefault("systems", {}))
             lateral = o.direction == "lateral"
             if lateral and margin(system) > 0.0:
                 cache[key] = None
@@ -246,19 +251,23 @@ class VehicleOutputs:
     def _critical(self, values, o, j, y, note):
         from ..lateral.stability import critical_speed
 
-        c = critical_speed(self._vehicle(values, o.load), v_min=5.0, v_max=CRITICAL_SCAN_KMH / 3.6,
-                           step=2.0)
+        top = CRITICAL_SCAN_KMH / 3.6
+        c = critical_speed(self._vehicle(values, o.load), v_min=5.0, v_max=top, step=2.0)
         if c.speed is None:
-            note[j] = 2
+            y[j], note[j] = CRITICAL_SCAN_KMH, 2
         else:
             y[j] = c.speed_kmh
+            if c.note.startswith("unstable already"):
+                note[j] = 4
 
     def _nonlinear_critical(self, values, o, j, y, note):
         from ..nonlinear.bifurcation import bifurcation
 
         d = bifurcation(self._vehicle(values, o.load), [v / 3.6 for v in NONLINEAR_GRID_KMH],
                         friction=self.friction, up=False)
-        if d.critical_speed is None or not math.isfinite(d.critical_speed):
-            note[j] = 2
-        else:
+        if d.critical_speed is not None and math.isfinite(d.critical_speed):
             y[j] = d.critical_speed_kmh
+        elif any(p.hunting for p in d.down):   # hunting down to the grid's lowest speed
+            y[j], note[j] = NONLINEAR_GRID_KMH[0], 4
+        else:                                   # the large disturbance decays everywhere
+            y[j], note[j] = NONLINEAR_GRID_KMH[-1], 2
