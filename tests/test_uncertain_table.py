@@ -154,8 +154,8 @@ def test_one_key_spelt_twice_is_refused(tmp_path):
 
 
 def test_base_merging_replaces_an_entry_whole_and_keeps_the_rest(tmp_path):
-    parent = _file(tmp_path, '[uncertain]\n"lateral.contact.f11" = { uniform = [8e6, 1.2e7], source = "p" }\n'
-                   '"lateral.contact.f22" = { percent = 10, source = "p" }\n', "parent.toml")
+    _file(tmp_path, '[uncertain]\n"lateral.contact.f11" = { uniform = [8e6, 1.2e7], source = "p" }\n'
+          '"lateral.contact.f22" = { percent = 10, source = "p" }\n', "parent.toml")
     child = _file(tmp_path, '[uncertain.lateral.contact]\nf11 = { percent = 30, source = "c" }\n'
                   'conicity = { uniform = [0.05, 0.2], source = "c" }\n', "child.toml", base="parent.toml")
     out = uncertain_of(child)
@@ -183,7 +183,7 @@ def test_a_file_with_the_table_is_its_base_vehicle_and_simulates_as_before(tmp_p
     for direction in ("vertical", "lateral"):
         a = RunSpec(vehicle=str(EXAMPLE), speed_kmh=140.0, direction=direction)
         b = RunSpec(speed_kmh=140.0, direction=direction)
-        (va, sa), (vb, sb) = system_for(a, {}), system_for(b, {})
+        (_, sa), (_, sb) = system_for(a, {}), system_for(b, {})
         for m in ("M", "C", "K", "Kin", "Cin"):
             assert np.array_equal(getattr(sa, m), getattr(sb, m)), (direction, m)
     s = RunSpec(vehicle=str(EXAMPLE), speed_kmh=140.0)
