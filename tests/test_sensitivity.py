@@ -222,3 +222,27 @@ def test_a_study_killed_and_resumed_gives_the_same_indices_bit_for_bit(tmp_path)
     assert resumed["done"].all()
     assert np.array_equal(resumed["outputs"], whole["outputs"])
     assert json.dumps(resumed["analysis"]) == json.dumps(whole["analysis"])
+
+
+@pytest.mark.slow
+def test_target_width_extends_the_design_until_the_intervals_are_narrow(tmp_path, capsys):
+    """--target-width doubles N (keeping the rows computed) until every total index's interval
+    is within it: the interval at the final N is, the one at the first was not."""
+    from ridesim.cli import main
+
+    vehicle = tmp_path / "v.toml"
+    vehicle.write_text('base = "lhb-tare"\n[uncertain]\n'
+                       '"primary.stiffness" = { percent = 20, source = "assumed" }\n'
+                       '"secondary.damping" = { percent = 30, source = "assumed" }\n')
+    argv = ["sensitivity", "--vehicle", str(vehicle), "--direction", "vertical", "--speeds",
+            "160", "--points", "centre", "--samples", "8", "--out", str(tmp_path / "s.h5"),
+            "--json"]
+    assert main(argv + ["--target-width", "0.15"]) == 0
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
+    widest = max(i["ST_conf"] for i in out["outputs"][0]["indices"])
+    assert 8 < out["samples"] <= 256 and widest <= 0.15
+    assert "extending to N =" in cap.err
+    assert main(argv + ["--overwrite"]) == 0          # N = 8 alone: wider than the target
+    first = json.loads(capsys.readouterr().out)
+    assert max(i["ST_conf"] for i in first["outputs"][0]["indices"]) > 0.15
