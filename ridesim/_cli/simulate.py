@@ -92,6 +92,9 @@ def register(sub):
     p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     p.add_argument("--plot", metavar="FILE.png", help="ride index against speed with the criteria bands")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    from ._uncertainty import add_option
+
+    add_option(p, "the exact frequency-domain ride index (Wz FD, the linear coach)")
     p.set_defaults(func=run)
 
 
@@ -270,6 +273,10 @@ def run(args) -> int:
     batch = int(os.environ.get("RIDESIM_BATCH", "8"))  # runs per compiled call (tests use 1)
     # every run checked, and the sweep's size, before anything is computed or written
     seconds = check_runs(specs, batch=batch)[1]
+    from . import _uncertainty
+
+    uncertainty = _uncertainty.for_simulate(args, loads, directions, speeds, points, track, band,
+                                            contact, alignment)
     if seconds > 600:
         print(f"ridesim simulate: {len(specs)} runs, estimated {duration_text(seconds)} of computing",
               file=sys.stderr)
@@ -277,6 +284,7 @@ def run(args) -> int:
         raise InputError(f"{args.out} exists; use --resume to add the missing runs to it or "
                          "--overwrite to replace it")
     command = "ridesim " + " ".join(shlex.quote(a) for a in (args._argv or []))
+    _uncertainty.announce(uncertainty)
     from ..run.cluster import executor
 
     # the cluster (or the connection to one) first: a scheduler that cannot be reached leaves the
@@ -325,6 +333,7 @@ def run(args) -> int:
         repaired = store.repair()   # a damaged /summary or root attributes, rebuilt from the runs
         if repaired:
             print(f"resume: {repaired}", file=sys.stderr)
+        spread = _uncertainty.run(uncertainty, ex)   # on the same executor, the file complete
 
     from ..store import read_summary
 
@@ -332,6 +341,7 @@ def run(args) -> int:
     rows.sort(key=lambda r: (r["direction"] != "vertical", r["load"], r["speed_kmh"], r["method"],
                              points.index(r["position"]) if r["position"] in points else 0, r["seed"]))
     table = _aggregate(rows)
+    spread = _uncertainty.with_nominal(uncertainty, spread, _uncertainty.simulate_nominal(table))
     for row in table:
         row["verdict"] = rating(row["ride_index"], args.criteria)
     safety = []
@@ -349,6 +359,8 @@ def run(args) -> int:
         out = {"file": args.out, "criteria": args.criteria, "rows": _checks.nan_to_null(table)}
         if nonlinear:
             out["running_safety"] = _checks.nan_to_null(safety)
+        if spread is not None:
+            out["uncertainty"] = _checks.nan_to_null(spread)
         print(json.dumps(out, indent=2))
         return 0
     for d in directions:
@@ -373,6 +385,9 @@ def run(args) -> int:
                   "coach's value at the equivalent conicity beside it)")
             print()
             print_safety(safety)
+        print()
+    if spread is not None:
+        print(_uncertainty.section(spread))
         print()
     what = "ride indices and parameters" if store_level == "summary" else "time histories and parameters"
     print(f"{what} written to {args.out} (see `ridesim info {args.out}`)")

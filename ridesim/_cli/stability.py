@@ -53,7 +53,12 @@ def register(sub):
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--csv", metavar="FILE.csv",
                    help="write the rows of --json as CSV, one per critical speed, least-damped "
-                        "mode and mode (column table says which)")
+                        "mode and mode (column table says which; with --uncertainty, rows of "
+                        "table uncertainty, their columns in docs/uncertainty.md)")
+    from ._uncertainty import add_option
+
+    add_option(p, "the linear critical speed (with --nonlinear: the nonlinear one too, about 2 s "
+                  "a sample)")
     p.set_defaults(func=run)
 
 
@@ -125,6 +130,10 @@ def run(args) -> int:
                       else [vehicles[0][1].lateral.contact.conicity])
     else:
         conicities = _conicities(args.conicity)
+    from . import _uncertainty
+
+    plan = _uncertainty.for_stability(args, loads, False, profiles, explicit)
+    _uncertainty.announce(plan)
     v_ms = np.asarray(speeds_kmh) / 3.6
     step = float(np.min(np.diff(v_ms)))
     results = []
@@ -140,18 +149,33 @@ def run(args) -> int:
             locus = root_locus(v, v_ms)
             progress((i + 1) * (len(conicities) + 1), total)
             results.append({"load": load, "vehicle": v, "critical": crit, "locus": locus})
+    spread = _uncertainty.with_nominal(plan, _uncertainty.run(plan),
+                                       _uncertainty.stability_linear_nominal(plan, results))
     if args.plot:
         from ..plotting import plot_stability
 
         plot_stability(results, speeds_kmh, path=args.plot)
     if args.csv:
-        write_csv(args.csv, csv_rows([_as_json(r) for r in results]), CSV_COLUMNS)
+        rows, columns = csv_rows([_as_json(r) for r in results]), CSV_COLUMNS
+        if spread is not None:
+            rows += _uncertainty.csv_rows(spread, table="uncertainty",
+                                          vehicle=vehicles[0][1].name)
+            columns += _uncertainty.CSV_COLUMNS
+        write_csv(args.csv, rows, columns)
     if args.json:
-        print(json.dumps([_as_json(r) for r in results], indent=2))
+        out = [_as_json(r) for r in results]
+        if spread is not None:   # a list has no keys: the results under "results"
+            from ._checks import nan_to_null
+
+            out = {"results": out, "uncertainty": nan_to_null(spread)}
+        print(json.dumps(out, indent=2))
         return 0
     limit = operating_limit_kmh()
     for r in results:
         print(_report(r, limit))
+    if spread is not None:
+        print()
+        print(_uncertainty.section(spread))
     if args.plot:
         print(f"plot written to {args.plot}")
     return 0

@@ -88,21 +88,38 @@ def run(args) -> int:
     vehicle = load_vehicle(resolve_load_case(args.vehicle, args.load))
     require_lateral(vehicle)
     contact, table = nonlinear_contact(vehicle, conicity=conicity, **profiles)
+    from . import _uncertainty
+
+    plan = _uncertainty.for_stability(args, (args.load,), True, profiles, conicity is not None)
     if speeds_kmh is None:
         speeds_kmh = default_speeds(vehicle, contact, table)
+    _uncertainty.announce(plan)
     with Progress("runs", "stability --nonlinear") as progress:
         diagram = bifurcation(vehicle, [v / 3.6 for v in speeds_kmh], contact, table, friction,
                               progress=progress)
     out = {"vehicle": vehicle.name, "load": args.load, **diagram.to_dict()}
+    spread = _uncertainty.with_nominal(plan, _uncertainty.run(plan), _uncertainty.stability_nominal(
+        plan, out, vehicle.lateral.contact.conicity))
+    if spread is not None:
+        from ._checks import nan_to_null
+
+        out["uncertainty"] = nan_to_null(spread)
     if args.plot:
         diagram.plot(args.plot, title=f"{vehicle.name} ({args.load}): {diagram.table_source}, "
                                       f"mu = {friction:g}")
     if args.csv:
-        write_csv(args.csv, csv_rows(out), CSV_COLUMNS)
+        rows, columns = csv_rows(out), CSV_COLUMNS
+        if spread is not None:
+            rows += _uncertainty.csv_rows(spread, branch="uncertainty", vehicle=vehicle.name)
+            columns += _uncertainty.CSV_COLUMNS
+        write_csv(args.csv, rows, columns)
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
     print(report(out))
+    if spread is not None:
+        print()
+        print(_uncertainty.section(spread))
     if args.plot:
         print(f"plot written to {args.plot}")
     return 0
