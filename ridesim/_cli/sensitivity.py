@@ -150,6 +150,10 @@ def run(args) -> int:
     if os.path.lexists(args.out) and not (args.resume or args.overwrite):
         raise InputError(f"{args.out} exists; use --resume to continue the study in it or "
                          "--overwrite to replace it")
+    if args.resume and os.path.lexists(args.out):
+        from ..store.study import check_resume
+
+        check_resume(args.out, study.key())   # refused before the estimate is printed
     print(f"ridesim sensitivity: {study.dimension} parameters, {len(study.model.names)} outputs, "
           f"{args.method} with {study.rows} samples, estimated {duration_text(study.seconds())} "
           "on one core", file=sys.stderr)

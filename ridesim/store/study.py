@@ -97,6 +97,17 @@ def read_study(path) -> dict:
     return out
 
 
+def check_resume(path, key: str) -> dict:
+    """:func:`read_study` of ``path``, refused (one InputError) when it holds another study than
+    the one of ``key`` (:meth:`ridesim.sensitivity.Study.key`): what ``--resume`` checks first."""
+    have = read_study(path)
+    if have["key"] != key:
+        raise InputError(f"{_os.fspath(path)} holds another study (its vehicle, outputs, "
+                         "parameters, method or seed differ): give another --out, or "
+                         "--overwrite to replace it")
+    return have
+
+
 class StudyFile:
     """Writer of a study file (module docstring). Every check runs before the file system is
     touched; use it as a context manager so that the writer lock is released.
@@ -130,11 +141,7 @@ class StudyFile:
             raise InputError(f"cannot write {self.path}: permission denied")
         resuming = exists and resume
         if resuming:
-            have = read_study(self.path)
-            if have["key"] != key:
-                raise InputError(f"{self.path} holds another study (its vehicle, outputs, "
-                                 "parameters, method or seed differ): give another --out, or "
-                                 "--overwrite to replace it")
+            have = check_resume(self.path, key)
             self.damaged = have["damaged"]
             self.done[: min(rows, have["rows"])] = have["done"][:rows]
         self._lock = _WriterLock(self.path)
