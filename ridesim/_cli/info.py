@@ -37,6 +37,10 @@ def run(args) -> int:
 
     output_path(args.plot, "--plot")
     check_csv_path(args.csv)
+    from ..store.study import is_study_file
+
+    if is_study_file(args.file):
+        return _study(args)
     if args.verify:
         return _verify(args.file)
     damaged: dict = {}
@@ -103,3 +107,38 @@ def _verify(path) -> int:
     print(f"{path}: {', '.join(found)}; `ridesim simulate ... --resume` with the same options "
           f"{' and '.join(redo)}")
     return 1
+
+
+def _study(args) -> int:
+    """A study file of ``ridesim sensitivity``: what it is and how far it got (--json: the same
+    as a dict). Its analysis is printed by ``ridesim sensitivity ... --resume --out FILE``."""
+    from ..errors import InputError
+    from ..store.study import read_study
+
+    given = [o for o in ("--run", "--plot", "--csv", "--verify") if getattr(args, o[2:])]
+    if given:
+        raise InputError(f"{given[0]}: {args.file} is a study file of `ridesim sensitivity`, not a "
+                         "result file; `ridesim info` lists what it holds")
+    s = read_study(args.file)
+    d = s["definition"]
+    model = d["model"]
+    out = {"file": args.file, "format": "ridesim-study", "vehicle": model.get("vehicle"),
+           "method": d["method"], "samples": d["samples"], "rows": s["rows"],
+           "done": int(s["done"].sum()), "damaged": s["damaged"], "analysed": s["analysis"] is not None,
+           "parameters": [p["key"] for p in d["parameters"]], "outputs": list(s["names"]),
+           "seed": d["seed"], "created_utc": s["created_utc"], "software_version": s["software_version"]}
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    state = ("complete and analysed" if out["analysed"] else
+             f"incomplete: {out['done']} of {out['rows']} samples done"
+             + (f", {out['damaged']} tasks damaged" if out["damaged"] else ""))
+    print(f"{args.file}: a study file of `ridesim sensitivity` ({d['method']}, vehicle "
+          f"{out['vehicle']}, {out['rows']} samples, seed {d['seed']}; written by ridesim "
+          f"{out['software_version']} on {out['created_utc']}): {state}")
+    print(f"  parameters: {', '.join(out['parameters'])}")
+    print(f"  outputs: {', '.join(out['outputs'])}")
+    print(f"  `ridesim sensitivity ... --resume --out {args.file}` (the study's options) "
+          + ("prints its analysis; `ridesim report RESULTS.h5 --sensitivity " + args.file
+             + " --out R.html` reports it" if out["analysed"] else "finishes it"))
+    return 0

@@ -12,8 +12,9 @@ def register(sub):
         description="Write one HTML file, readable offline and printable, with the vehicle and "
                     "load cases, the track, the software version and command lines, the ride "
                     "index tables with their verdicts and frequency-domain values, ride index "
-                    "against speed, measured against simulated (--trials), the acceleration PSDs "
-                    "and the lateral stability summary (--stability).")
+                    "against speed, measured against simulated (--trials), the acceleration PSDs, "
+                    "the lateral stability summary (--stability) and the studies of `ridesim "
+                    "sensitivity` (--sensitivity).")
     p.add_argument("file", metavar="RESULTS.h5", help="result file of `ridesim simulate`")
     p.add_argument("--trials", metavar="TRIALS.csv", help="measured ride indices (validation/trial-data.md)")
     p.add_argument("--stability", action="store_true",
@@ -22,6 +23,9 @@ def register(sub):
                    help="equivalent conicities of --stability, comma separated (default 0.05,0.1,0.2,0.3)")
     p.add_argument("--criteria", default="rdso,lhb,en12299",
                    help="verdict scales, comma separated, from rdso, lhb, en12299 (default all three)")
+    p.add_argument("--sensitivity", action="extend", nargs="+", default=[], metavar="STUDY.h5",
+                   help="add a section per study file of `ridesim sensitivity` (complete): its "
+                        "parameters, each output's distribution and indices, its figure")
     p.add_argument("--out", required=True, metavar="REPORT.html", help="the report file")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     p.set_defaults(func=run)
@@ -49,7 +53,7 @@ def run(args) -> int:
     except ValueError:
         raise InputError(f"--conicity {args.conicity!r}: give a comma list of numbers, e.g. 0.05,0.1") from None
     inputs = check(args.file, trials=args.trials, stability=args.stability, criteria=criteria,
-                   conicities=conicities)
+                   conicities=conicities, sensitivity=args.sensitivity)
     for note in inputs["trial_notes"]:   # as `ridesim compare` says it; the report shows them too
         print(f"ridesim report: note: {note} in {args.file}", file=sys.stderr)
     with Progress("steps", "report") as progress:

@@ -4,7 +4,9 @@
   (:func:`collect`) through the store, comfort, trials and stability;
 - :mod:`~ridesim.report.figures`: the figures, as PNG data URIs;
 - :mod:`~ridesim.report.html` and :mod:`~ridesim.report.sections`: the page, with inline CSS and
-  nothing fetched from outside.
+  nothing fetched from outside;
+- :mod:`~ridesim.report.sensitivity`: the section of the studies of ``ridesim sensitivity``
+  (``--sensitivity STUDY.h5``).
 
 >>> from ridesim.report import build_report
 >>> html = build_report("ridesim-results.h5", trials="trials.csv", stability=True)  # doctest: +SKIP
@@ -16,7 +18,7 @@ from .build import CRITERIA, DEFAULT_CONICITIES, DEFAULT_CRITERIA, check, collec
 
 
 def build_report(path, trials=None, stability=False, criteria=DEFAULT_CRITERIA,
-                 conicities=DEFAULT_CONICITIES, progress=None) -> str:
+                 conicities=DEFAULT_CONICITIES, progress=None, sensitivity=()) -> str:
     """The HTML text of the report of a result file.
 
     Parameters
@@ -33,10 +35,14 @@ def build_report(path, trials=None, stability=False, criteria=DEFAULT_CRITERIA,
         Equivalent conicities of the stability summary [-].
     progress : callable, optional
         ``progress(done, total)`` as the figures and values are made.
+    sensitivity : sequence of str or path-like
+        Complete study files of ``ridesim sensitivity``, each a section (its parameters,
+        distributions, indices and figure; :mod:`ridesim.report.sensitivity`).
     """
     from .sections import render
 
-    return render(collect(check(path, trials, stability, criteria, conicities), progress))
+    return render(collect(check(path, trials, stability, criteria, conicities, sensitivity),
+                          progress))
 
 
 __all__ = ["CRITERIA", "DEFAULT_CONICITIES", "DEFAULT_CRITERIA", "build_report", "check", "collect"]

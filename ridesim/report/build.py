@@ -37,12 +37,14 @@ def check_criteria(names) -> tuple:
     return names
 
 
-def check(path, trials=None, stability=False, criteria=DEFAULT_CRITERIA, conicities=DEFAULT_CONICITIES):
+def check(path, trials=None, stability=False, criteria=DEFAULT_CRITERIA, conicities=DEFAULT_CONICITIES,
+          sensitivity=()):
     """Read and check every input of a report; return what :func:`collect` needs.
 
     Raises :class:`InputError` (one line naming the value) for a file that is not a readable
     result file or holds no runs, a bad trial file, unknown criteria, EN 12299 asked of a file
-    without histories, or ``stability`` for a vehicle without lateral tables.
+    without histories, ``stability`` for a vehicle without lateral tables, or a ``sensitivity``
+    file that is not a complete study file (:func:`ridesim.report.sensitivity.read`).
     """
     from ..store import read_summary
     from ..store.attributes import read_attributes
@@ -52,6 +54,11 @@ def check(path, trials=None, stability=False, criteria=DEFAULT_CRITERIA, conicit
     bad = [c for c in conicities if not (np.isfinite(c) and 0.0 < c <= 1.0)]
     if bad:
         raise InputError(f"--conicity {bad[0]:g}: an equivalent conicity must be > 0 and <= 1")
+    from ..store.study import is_study_file
+
+    if is_study_file(path):
+        raise InputError(f"{path} is a study file of `ridesim sensitivity`, not a result file: "
+                         f"give a result file of `ridesim simulate` and --sensitivity {path}")
     rows = read_summary(path)
     attrs = read_attributes(path)
     if not rows:
@@ -65,9 +72,14 @@ def check(path, trials=None, stability=False, criteria=DEFAULT_CRITERIA, conicit
     vehicles = {}
     if stability:
         vehicles = _stability_vehicles(attrs["runs"])
+    from . import sensitivity as _sensitivity   # the report's own module (its section)
+
+    if len({str(p) for p in sensitivity}) != len(tuple(sensitivity)):
+        raise InputError("--sensitivity names a study file twice")
+    studies = [_sensitivity.read(p) for p in sensitivity]
     return dict(path=str(path), rows=rows, attrs=attrs, trials=records, trials_path=trials,
                 trial_notes=notes, criteria=criteria, conicities=tuple(float(c) for c in conicities),
-                vehicles=vehicles, histories=store != "summary")
+                vehicles=vehicles, histories=store != "summary", studies=studies)
 
 
 def _stability_vehicles(runs: dict) -> dict:
@@ -278,8 +290,9 @@ def collect(inputs: dict, progress=None) -> dict:
                    key=lambda p: (p[0] != "vertical", p))
     with_psd = inputs["histories"]
     with_cc = "en12299" in criteria and with_psd
+    studies = inputs.get("studies", [])
     total = (len(directions) + (len(pairs) if with_psd else 0) + (len(runs) if with_cc else 0)
-             + len(inputs["vehicles"]))
+             + len(inputs["vehicles"]) + len(studies))
     done = [0]
 
     def tick():
@@ -326,4 +339,10 @@ def collect(inputs: dict, progress=None) -> dict:
         out["stability"] = stability_summary(inputs["vehicles"], inputs["conicities"],
                                              {float(a["speed_kmh"]) for a in runs.values()}, tick)
         out["stability_figure"] = figures.damping_figure(out["stability"])
+    from . import sensitivity as _sensitivity
+
+    out["sensitivity"] = []
+    for study in studies:
+        out["sensitivity"].append(_sensitivity.content(study))
+        tick()
     return out

@@ -45,18 +45,34 @@ def data_uri(fig) -> str:
     makes the PNG about three times smaller) and carries no metadata (no software name or
     address).
     """
-    from PIL import Image   # pillow: a dependency of matplotlib
-
     from ..plotting import save_figure
 
     plt = _pyplot()
     buf = io.BytesIO()
     save_figure(fig, buf, dpi=DPI, format="png", metadata={"Software": None})
     plt.close(fig)
-    buf.seek(0)
+    return png_uri(buf.getvalue())
+
+
+def png_uri(png: bytes) -> str:
+    """PNG bytes as a data URI, reduced to a palette of :data:`COLOURS` colours, no metadata."""
+    from PIL import Image   # pillow: a dependency of matplotlib
+
     small = io.BytesIO()
-    Image.open(buf).convert("RGB").quantize(colors=COLOURS).save(small, format="PNG", optimize=True)
+    Image.open(io.BytesIO(png)).convert("RGB").quantize(colors=COLOURS).save(small, format="PNG",
+                                                                             optimize=True)
     return "data:image/png;base64," + base64.b64encode(small.getvalue()).decode("ascii")
+
+
+def sensitivity_figure(study: dict, values=None) -> str:
+    """The figure of a sensitivity study (:func:`ridesim.plotting.plot_sensitivity` of the dict of
+    :meth:`ridesim.sensitivity.StudyResult.to_dict`, ``values`` its samples' outputs) as a data
+    URI."""
+    from ..plotting import plot_sensitivity
+
+    buf = io.BytesIO()
+    plot_sensitivity(study, values, path=buf)
+    return png_uri(buf.getvalue())
 
 
 def _bands(ax, scale: dict, top: float):

@@ -296,8 +296,11 @@ def criteria_used(c: dict) -> str:
 
 def render(c: dict) -> str:
     """The report page of the content ``c`` of :func:`ridesim.report.build.collect`."""
+    from .sensitivity import section as sensitivity
+
     body = "\n".join(s for s in (header(c), ride_tables(c), en12299(c), safety(c), comparison(c),
-                                 psds(c), stability(c), vehicles(c), tracks(c), software(c), criteria_used(c))
+                                 psds(c), stability(c), sensitivity(c.get("sensitivity", [])),
+                                 vehicles(c), tracks(c), software(c), criteria_used(c))
                      if s)
     return page(f"ridesim report: {c['path']}", body)
 

@@ -97,6 +97,19 @@ def read_study(path) -> dict:
     return out
 
 
+def is_study_file(path) -> bool:
+    """Whether ``path`` is a readable HDF5 file of format "ridesim-study" (False, never an error,
+    for anything else)."""
+    p = _os.fspath(path)
+    if not _os.path.isfile(p):
+        return False
+    try:
+        with _h5(p) as h5:
+            return _text(h5.attrs.get("format", "")) == STUDY_FORMAT
+    except _READ_ERRORS:
+        return False
+
+
 def check_resume(path, key: str) -> dict:
     """:func:`read_study` of ``path``, refused (one InputError) when it holds another study than
     the one of ``key`` (:meth:`ridesim.sensitivity.Study.key`): what ``--resume`` checks first."""
