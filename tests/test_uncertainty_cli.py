@@ -388,3 +388,28 @@ def test_the_report_refuses_an_incomplete_study(reported, tmp_path, capsys):
              "the study is incomplete (8 of 32 samples done)", "--resume")
     assert main(["info", str(part)]) == 0
     assert "incomplete: 8 of 32 samples done" in capsys.readouterr().out
+
+
+def test_censored_samples_are_said_in_the_section_the_csv_and_the_report():
+    """An analysis that marks samples censored (a critical speed taken at its scan's end) says
+    so wherever the output is shown (the analysis of the main line does; the rows here are
+    made by hand)."""
+    from ridesim._cli import _uncertainty
+    from ridesim.report.sensitivity import section
+
+    q = {"0.025": 250.0, "0.05": 251.0, "0.25": 260.0, "0.5": 270.0, "0.75": 280.0,
+         "0.95": 530.0, "0.975": 540.0}
+    o = {"output": "critical speed tare [km/h]", "unit": "km/h", "samples": 8, "load": "tare",
+         "distribution": {"mean": 300.0, "sd": 90.0, "min": 250.0, "max": 540.0, "quantiles": q},
+         "indices": [], "censored": {"count": 2, "reason": "beyond the scan: taken at 540 km/h"},
+         "nominal": 286.9, "nominal_from": "command"}
+    p = {"key": "lateral.contact.conicity", "given": "uniform = [0.05, 0.25]", "unit": "-",
+         "nominal": 0.1, "source": "assumed", "support": [0.05, 0.25]}
+    u = {"samples": 8, "seed": 1, "parameters": [p], "outputs": [o], "notes": []}
+    assert "2 of 8 samples censored (beyond the scan: taken at 540 km/h)" in _uncertainty.section(u)
+    (row,) = _uncertainty.csv_rows(u, table="uncertainty")
+    assert (row["censored"], row["censored_reason"]) == (2, o["censored"]["reason"])
+    html = section([{"path": "s.h5", "vehicle": "v.toml", "method": "uncertainty", "samples": 8,
+                     "rows": 8, "seed": 1, "parameters": [p], "outputs": [o],
+                     "software_version": "0", "created_utc": "", "figure": "data:,"}])
+    assert '<p class="censored">2 of 8 samples censored: beyond the scan' in html

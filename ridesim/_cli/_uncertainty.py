@@ -29,9 +29,10 @@ SEED = 1
 #: Columns of an uncertainty row of ``--csv`` (after the command's own columns): the output, its
 #: unit, the nominal value and where it comes from, the median and the 2.5 / 97.5 % quantiles of
 #: the defined samples, their mean and standard deviation, the samples and how many of them are
-#: undefined (NaN: unstable, or no critical speed within the scan), with the reason.
+#: undefined (NaN: unstable, or no critical speed within the scan) or censored (a value taken at
+#: the end of its scan, where the analysis marks it so), each with the reason.
 CSV_COLUMNS = ("output", "unit", "nominal", "nominal_from", "median", "q025", "q975", "mean", "sd",
-               "samples", "undefined", "undefined_reason")
+               "samples", "undefined", "undefined_reason", "censored", "censored_reason")
 
 
 def add_option(parser, what: str):
@@ -172,6 +173,9 @@ def section(u: dict) -> str:
         if o.get("undefined"):
             lines.append(f"    {o['undefined']['count']} of {o['samples']} samples undefined "
                          f"({o['undefined']['reason']}): the quantiles are of the others")
+        if o.get("censored"):   # a value taken at the end of its scan (the analysis says so)
+            lines.append(f"    {o['censored']['count']} of {o['samples']} samples censored "
+                         f"({o['censored']['reason']}): the quantiles include them as taken")
     if any(o["nominal_from"] == "file" for o in u["outputs"]):
         lines.append("  *: the nominal is the output at the file's own values (the command "
                      "itself gives no such value)")
@@ -188,12 +192,13 @@ def csv_rows(u: dict, **common) -> list:
     for o in u["outputs"]:
         d = o.get("distribution") or {}
         q = d.get("quantiles", {})
-        und = o.get("undefined") or {}
+        und, cen = o.get("undefined") or {}, o.get("censored") or {}
         rows.append({**common, "load": o["load"], "output": o["output"], "unit": o["unit"],
                      "nominal": o["nominal"], "nominal_from": o["nominal_from"],
                      "median": q.get("0.5"), "q025": q.get("0.025"), "q975": q.get("0.975"),
                      "mean": d.get("mean"), "sd": d.get("sd"), "samples": o["samples"],
-                     "undefined": und.get("count", 0), "undefined_reason": und.get("reason", "")})
+                     "undefined": und.get("count", 0), "undefined_reason": und.get("reason", ""),
+                     "censored": cen.get("count", 0), "censored_reason": cen.get("reason", "")})
     return rows
 
 

@@ -90,6 +90,15 @@ def _distributions(s: dict) -> str:
                  attrs={"data-study": s["path"]})
 
 
+def _censored(o: dict) -> str:
+    """A note on the samples taken at the end of their scan (where the analysis marks them)."""
+    c = o.get("censored")
+    if not c:
+        return ""
+    return (f'<p class="censored">{c["count"]} of {o["samples"]} samples censored: '
+            f"{esc(c['reason'])}; the distribution and indices are of the censored output.</p>")
+
+
 def _indices(s: dict, o: dict) -> str:
     attrs = {"data-study": s["path"], "data-output": o["output"]}
     if o.get("undefined"):
@@ -141,7 +150,7 @@ def section(studies: list) -> str:
         parts.append(_distributions(s))
         for o in s["outputs"]:
             parts.append(f"<h4>{esc(o['output'])}</h4>")
-            parts.append(_indices(s, o))
+            parts.append(_indices(s, o) + _censored(o))
         parts.append(figure(s["figure"], f"{s['vehicle']}: left, the parameters' indices per "
                             "output; right, each output's 2.5-97.5 % and 25-75 % ranges and "
                             "median over its samples, relative to its mean",
