@@ -21,7 +21,9 @@ from results_fixture import TRIALS, make_results
 #: Columns that hold text, per command (everything else is a number, empty or a bool).
 TEXT = {"branch", "vehicle", "load", "contact_source", "start", "outcome", "table", "mode",
         "note", "label", "direction", "position", "method", "run", "seed_source", "source",
-        "criteria", "verdict_simulated", "verdict_measured", "verdict"}
+        "criteria", "verdict_simulated", "verdict_measured", "verdict",
+        # sensitivity, and the uncertainty rows of stability --uncertainty
+        "output", "unit", "parameter", "nominal_from", "undefined_reason", "censored_reason"}
 #: Columns that hold JSON text (a list or dict in one cell).
 JSON_COLUMNS = {"scanned_ms", "energy_shares", "eigenvalue"}
 BOOLS = {"True", "False"}
@@ -70,7 +72,8 @@ def results(tmp_path_factory):
 
 def test_every_command_with_csv_is_covered():
     # a new command with --csv gets a run in test_every_csv_cell_is_a_plain_number below
-    assert _csv_commands() == ["compare", "conicity", "curve", "info", "modes", "stability"]
+    assert _csv_commands() == ["compare", "conicity", "curve", "info", "modes", "sensitivity",
+                               "stability"]
 
 
 @pytest.mark.parametrize("argv", [
@@ -83,8 +86,12 @@ def test_every_command_with_csv_is_covered():
     ["modes", "--direction", "lateral", "--speed", "160"],
     ["conicity", "--delta-r", "DELTA_R", "--amplitudes", "1,1.5,2,3"],
     ["curve", "--radius", "800", "--cant", "60", "--speeds", "80,100"],
+    ["sensitivity", "--vehicle", "UNCERTAIN", "--speeds", "160", "--points", "centre",
+     "--outputs", "ride,critical-speed", "--samples", "8", "--out", "STUDY"],
+    ["stability", "--vehicle", "UNCERTAIN", "--speeds", "100:300:50", "--conicity", "0.1",
+     "--uncertainty", "8"],
 ], ids=["stability", "stability-nonlinear", "info", "compare", "modes", "modes-lateral", "conicity",
-        "curve"])
+        "curve", "sensitivity", "stability-uncertainty"])
 def test_every_csv_cell_is_a_plain_number(argv, results, tmp_path, capsys):
     trials = tmp_path / "t.csv"
     trials.write_text(TRIALS)
@@ -92,8 +99,13 @@ def test_every_csv_cell_is_a_plain_number(argv, results, tmp_path, capsys):
     dr = np.loadtxt(Path(__file__).resolve().parent / "data" / "en15302" / "dr_E4.txt")
     delta_r = tmp_path / "e4.csv"
     np.savetxt(delta_r, np.column_stack([np.linspace(-7.1, 7.1, dr.size), dr]), delimiter=",")
-    argv = [str(results) if a == "RESULTS" else str(trials) if a == "TRIALS" else
-            str(delta_r) if a == "DELTA_R" else a for a in argv]
+    uncertain = tmp_path / "uncertain.toml"   # lhb-tare with two of its numbers uncertain
+    uncertain.write_text('base = "lhb-tare"\n[uncertain]\n'
+                         '"lateral.contact.conicity" = { uniform = [0.05, 0.25], source = "assumed" }\n'
+                         '"lateral.secondary.yaw_damping" = { percent = 30, source = "assumed" }\n')
+    names = {"RESULTS": results, "TRIALS": trials, "DELTA_R": delta_r, "UNCERTAIN": uncertain,
+             "STUDY": tmp_path / "s.h5"}
+    argv = [str(names[a]) if a in names else a for a in argv]
     out = tmp_path / "out.csv"
     assert main([*argv, "--csv", str(out)]) == 0
     capsys.readouterr()
