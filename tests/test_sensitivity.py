@@ -246,3 +246,27 @@ def test_target_width_extends_the_design_until_the_intervals_are_narrow(tmp_path
     assert main(argv + ["--overwrite"]) == 0          # N = 8 alone: wider than the target
     first = json.loads(capsys.readouterr().out)
     assert max(i["ST_conf"] for i in first["outputs"][0]["indices"]) > 0.15
+
+
+def test_censored_rows_keep_their_indices_and_undefined_rows_have_none():
+    """A value at its scan's end (note 2 or 4) is counted as censored and the output analysed; a
+    NaN (note 1) leaves the output without indices, with its count and reason."""
+    from ridesim.sensitivity import analyse
+
+    class Twice(Analytic):    # the Ishigami output twice, to be noted in two ways
+        names = ("a", "b")
+
+        def units(self):
+            return ("-", "-")
+
+    study = Study(Twice("ishigami", ("x1", "x2", "x3")), ISHIGAMI, samples=64, seed=1)
+    y = run_study(Study(Analytic("ishigami", ("x1", "x2", "x3")), ISHIGAMI, samples=64)).outputs
+    Y = np.column_stack([y[:, 0], y[:, 0]])
+    notes = np.zeros(Y.shape, dtype=np.int8)
+    notes[:5, 0] = 2
+    Y[:3, 1], notes[:3, 1] = np.nan, 1
+    rows = analyse(study, Y, notes)
+    assert rows[0]["censored"]["count"] == 5 and "top" in rows[0]["censored"]["reason"]
+    assert len(rows[0]["indices"]) == 3 and "undefined" not in rows[0]
+    assert rows[1]["undefined"]["count"] == 3 and rows[1]["indices"] == []
+    assert "unstable" in rows[1]["undefined"]["reason"]
