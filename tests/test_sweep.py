@@ -129,6 +129,18 @@ def test_a_local_dask_cluster_gives_the_serial_results_bit_for_bit(cluster, seri
 
 
 @pytest.mark.slow
+def test_local_cluster_workers_start_with_glibc_thresholds_of_an_ordinary_process(cluster):
+    """Both thresholds are in each worker's environment from its start: with the trim threshold
+    alone glibc's mmap threshold stays at 128 kB and every array of a run is faulted in afresh."""
+    from ridesim.run.cluster import MALLOC_MMAP_THRESHOLD, MALLOC_TRIM_THRESHOLD
+
+    with _distributed().Client(cluster) as client:
+        env = client.run(lambda: (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
+                                  os.environ.get("MALLOC_MMAP_THRESHOLD_")))
+    assert set(env.values()) == {(str(MALLOC_TRIM_THRESHOLD), str(MALLOC_MMAP_THRESHOLD))}
+
+
+@pytest.mark.slow
 def test_a_worker_killed_mid_sweep_loses_no_run(cluster, serial):
     """Kill the worker process that is computing a batch: Dask runs the batch again on the other
     worker (its nanny restarts the dead one); every run arrives once, with the serial bits."""

@@ -26,6 +26,16 @@ WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_TH
 #: inputs took 1.6 times as long in a worker as in this process (10.5 against 6.8 ms a run,
 #: measured). Workers started elsewhere (--scheduler) can be given it in their environment.
 MALLOC_TRIM_THRESHOLD = 1 << 30
+#: glibc's mmap threshold in the workers [bytes]: blocks at least this large are mapped afresh for
+#: each allocation and unmapped when freed. Setting any of glibc's thresholds (as Dask does with
+#: the trim threshold) switches off its dynamic mmap threshold, which in an ordinary process rises
+#: to the largest block freed (at most 32 MiB on 64-bit), so the worker stayed at 128 kB and every
+#: array of the inputs, the kernel's outputs and the comfort evaluation (0.5-17 MB each) was mapped
+#: and faulted in page by page: 700 000 minor page faults in 20 batches against 49 000 in an
+#: ordinary process, and 1.44 times its time (measured; the same batches with this threshold:
+#: 1 600 faults). 32 MiB is where an ordinary process ends up; workers started elsewhere can be
+#: given it in their environment (MALLOC_MMAP_THRESHOLD_=33554432).
+MALLOC_MMAP_THRESHOLD = 32 << 20
 
 
 def check_options(workers: int | None = None, scheduler: str | None = None):
@@ -42,13 +52,17 @@ def check_options(workers: int | None = None, scheduler: str | None = None):
 
 def local_cluster(workers: int):
     """A ``distributed.LocalCluster`` of ``workers`` processes for ridesim's batches: one thread
-    each, loopback only, no dashboard, :data:`WORKER_ENV` and :data:`MALLOC_TRIM_THRESHOLD`."""
+    each, loopback only, no dashboard, :data:`WORKER_ENV`, :data:`MALLOC_TRIM_THRESHOLD` and
+    :data:`MALLOC_MMAP_THRESHOLD` (glibc reads the last two when a process starts, so they are
+    set before the nanny spawns it)."""
     check_options(workers)
     distributed = _distributed()
     import dask
 
     with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
-                          MALLOC_TRIM_THRESHOLD}):
+                          MALLOC_TRIM_THRESHOLD,
+                          "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_":
+                          MALLOC_MMAP_THRESHOLD}):
         return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                         host="127.0.0.1", dashboard_address=None,
                                         env=dict(WORKER_ENV))
