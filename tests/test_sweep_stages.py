@@ -37,3 +37,22 @@ def test_a_batch_is_submitted_once_and_retried_retries_times():
         run_sweep(SPECS[:1], executor=ex, retries=2)
     assert ex.submitted == 3          # once, then twice more, then refused
     ex.shutdown()
+
+
+def test_batches_of_one_sweep_build_its_systems_once_in_a_process_and_a_new_sweep_anew(monkeypatch):
+    """A batch run without ``systems`` (as on a worker) reuses the systems its sweep's earlier
+    batches built in this process and gives the serial path's bits; the batches of another plan
+    (another sweep, whose vehicle files may have changed) build them again."""
+    from ridesim.vertical import assembly
+    from test_sweep import _same
+
+    built, assemble = [], assembly.assemble
+    monkeypatch.setattr(assembly, "assemble", lambda *a, **k: built.append(1) or assemble(*a, **k))
+    serial = run_sweep(SPECS, batch=1)
+    assert len(built) == 1
+    outcomes = [run_batch(b) for b in plan(SPECS, batch=1)]      # three batches, one system
+    assert len(built) == 2
+    for outcome, ref in zip(outcomes, serial):
+        _same(outcome.results[0], ref)
+    run_batch(plan(SPECS, batch=1)[0])
+    assert len(built) == 3

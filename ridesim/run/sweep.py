@@ -24,7 +24,9 @@ bit-identical results wherever it runs: the same function, on the same runs.
 
 from __future__ import annotations
 
+import threading
 import time
+import uuid
 from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass, field
 
@@ -68,10 +70,12 @@ class _Clock:
 
 @dataclass(frozen=True)
 class Batch:
-    """Runs stepped together: their positions in the sweep and their definitions."""
+    """Runs stepped together: their positions in the sweep, their definitions and the sweep's
+    token (:func:`plan` gives every batch of one sweep the same, new one; see :func:`run_batch`)."""
 
     indices: tuple
     specs: tuple
+    sweep: str = field(default="", compare=False)
 
 
 @dataclass
@@ -89,21 +93,51 @@ def _group_key(s: RunSpec) -> tuple:
 
 
 def plan(specs, batch: int = 8) -> list:
-    """The batches of a sweep: runs of the same group (see the module), ``batch`` at a time."""
+    """The batches of a sweep: runs of the same group (see the module), ``batch`` at a time, all
+    with one new sweep token (by which the batches share their systems wherever they run)."""
     groups: dict = {}
     for i, s in enumerate(specs):
         groups.setdefault(_group_key(s), []).append(i)
-    out = []
+    out, token = [], uuid.uuid4().hex
     for idx in groups.values():
         for start in range(0, len(idx), batch):
             chunk = tuple(idx[start:start + batch])
-            out.append(Batch(indices=chunk, specs=tuple(specs[i] for i in chunk)))
+            out.append(Batch(indices=chunk, specs=tuple(specs[i] for i in chunk), sweep=token))
     return out
+
+
+#: Systems built in this process for the batches of the latest sweeps, by sweep token: a worker
+#: builds each system once per sweep, as the serial path does, not once per batch (a vertical
+#: lhb-tare system is read, calibrated and assembled in about 5 ms; a nonlinear coach's
+#: wheel-rail table takes far longer). Only :data:`_SWEEPS_KEPT` sweeps are kept, so that a
+#: long-lived worker neither grows nor serves a later sweep a system built from files since edited.
+_systems_by_sweep: dict = {}
+_SWEEPS_KEPT = 2
+_systems_lock = threading.Lock()
+
+
+def _sweep_systems(batch: Batch) -> dict:
+    """The systems cache shared by the batches of ``batch``'s sweep in this process ({} for a
+    batch made without :func:`plan`)."""
+    if not batch.sweep:
+        return {}
+    with _systems_lock:
+        systems = _systems_by_sweep.pop(batch.sweep, None)
+        if systems is None:
+            systems = {}
+            while len(_systems_by_sweep) >= _SWEEPS_KEPT:
+                _systems_by_sweep.pop(next(iter(_systems_by_sweep)))   # the oldest sweep
+        _systems_by_sweep[batch.sweep] = systems                      # now the newest
+        return systems
 
 
 def run_batch(batch: Batch, on_chunk=None, systems: dict | None = None,
               histories: bool = True) -> BatchOutcome:
     """Everything for one batch, from the run definitions to the results (see the module).
+
+    Without ``systems`` (a batch on an executor) the batch shares the systems of the other batches
+    of its sweep that ran in this process (:func:`_sweep_systems`), as the serial path shares one
+    dict: the same systems, built by the same functions, so the same bits.
 
     With ``histories=False`` the results carry no time histories (``t``, ``eta``, ``eta_dot``,
     ``acc``, ``disp`` of length 0 along time, no ``q``): what a sweep stored at the summary level
@@ -140,7 +174,7 @@ def run_batch(batch: Batch, on_chunk=None, systems: dict | None = None,
 def _run_batch(batch: Batch, on_chunk, systems, histories) -> BatchOutcome:
     times = SweepTimes()
     clock = _Clock(times)
-    systems = {} if systems is None else systems
+    systems = _sweep_systems(batch) if systems is None else systems
     model = model_for(batch.specs[0])   # one model per batch: its name leads the group key
     for s in batch.specs:
         model.system(s, systems)
