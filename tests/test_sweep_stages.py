@@ -56,3 +56,18 @@ def test_batches_of_one_sweep_build_its_systems_once_in_a_process_and_a_new_swee
         _same(outcome.results[0], ref)
     run_batch(plan(SPECS, batch=1)[0])
     assert len(built) == 3
+
+
+def test_a_batch_outcome_pickles_its_histories_as_out_of_band_buffers():
+    """Every history of a result is a contiguous array (the states Fortran-ordered), so pickle
+    protocol 5 (Dask's) hands it over as a buffer; a strided view would be copied into the
+    pickle's bytes and out again."""
+    import dataclasses
+    import pickle
+
+    outcome = run_batch(plan([dataclasses.replace(s, keep_states=True) for s in SPECS])[0])
+    buffers = []
+    inband = pickle.dumps(outcome, protocol=5, buffer_callback=buffers.append)
+    histories = sum(a.nbytes for r in outcome.results for a in (r.t, r.eta, r.eta_dot, r.acc, r.disp, r.q))
+    assert sum(b.raw().nbytes for b in buffers) >= histories
+    assert len(inband) < 0.01 * histories

@@ -202,7 +202,11 @@ def _run_batch(batch: Batch, on_chunk, systems, histories) -> BatchOutcome:
         system = run.system
         inputs = run.inputs
         if histories:
-            t, eta, eta_dot = inputs.t[k0:] - inputs.t[k0], inputs.eta[:, k0:], inputs.eta_dot[:, k0:]
+            # contiguous copies, not views: pickle (protocol 5, Dask's) sends a contiguous array as
+            # an out-of-band buffer, a strided view as bytes copied into the stream and out again,
+            # and a view keeps the settling part alive with it
+            t = inputs.t[k0:] - inputs.t[k0]
+            eta, eta_dot = (np.ascontiguousarray(a[:, k0:]) for a in (inputs.eta, inputs.eta_dot))
             disp = np.ascontiguousarray(res.disp[r][:, k0:])
         else:   # empty arrays, not views: nothing of the run's histories is kept alive
             t, eta, eta_dot = np.empty(0), np.empty((inputs.eta.shape[0], 0)), np.empty((inputs.eta.shape[0], 0))
