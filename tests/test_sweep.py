@@ -141,6 +141,31 @@ def test_local_cluster_workers_start_with_glibc_thresholds_of_an_ordinary_proces
 
 
 @pytest.mark.slow
+def test_a_local_cluster_starts_without_a_warning_while_port_8787_is_taken():
+    """Another cluster on the machine (another user's, another test run's) holds Dask's default
+    HTTP port: ours must start on a free one without the warning, an error under pytest."""
+    import socket
+    import warnings
+
+    _distributed()
+    from ridesim.run.cluster import local_cluster
+
+    busy = socket.socket()
+    try:
+        busy.bind(("127.0.0.1", 8787))
+        busy.listen()
+    except OSError:
+        pass                      # taken already: the case itself
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with local_cluster(1):
+                pass
+    finally:
+        busy.close()
+
+
+@pytest.mark.slow
 def test_a_worker_killed_mid_sweep_loses_no_run(cluster, serial):
     """Kill the worker process that is computing a batch: Dask runs the batch again on the other
     worker (its nanny restarts the dead one); every run arrives once, with the serial bits."""

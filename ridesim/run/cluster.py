@@ -63,8 +63,12 @@ def local_cluster(workers: int):
                           MALLOC_TRIM_THRESHOLD,
                           "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_":
                           MALLOC_MMAP_THRESHOLD}):
+        # the scheduler's HTTP server (health, metrics) starts even without a dashboard, on port
+        # 8787 unless told: a free port on the loopback, so that another cluster on this machine
+        # makes no "Port 8787 is already in use" warning (an error in the tests)
         return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                         host="127.0.0.1", dashboard_address=None,
+                                        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                                         env=dict(WORKER_ENV))
 
 
