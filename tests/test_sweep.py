@@ -165,6 +165,30 @@ def test_a_local_cluster_starts_without_a_warning_while_port_8787_is_taken():
         busy.close()
 
 
+def _fails_first(path):
+    """Raises ConnectionError (a lost worker, as the sweep sees it) on its first call, then returns
+    how many calls came before (the calls are counted as files in ``path``)."""
+    calls = len(os.listdir(path))
+    open(os.path.join(path, str(calls)), "w").close()
+    if calls == 0:
+        raise ConnectionError("worker lost")
+    return calls
+
+
+@pytest.mark.slow
+def test_the_dask_executor_runs_a_resubmitted_task_again(tmp_path):
+    """run_sweep resubmits a failed batch with the same arguments while it still holds the failed
+    future: the Dask executor must make that a new task, not hand back the failed one's error."""
+    _distributed()
+    from ridesim.run.cluster import executor
+
+    with executor(workers=1) as ex:
+        failed = ex.submit(_fails_first, str(tmp_path))
+        with pytest.raises(ConnectionError):
+            failed.result()
+        assert ex.submit(_fails_first, str(tmp_path)).result() == 1
+
+
 @pytest.mark.slow
 def test_a_worker_killed_mid_sweep_loses_no_run(cluster, serial):
     """Kill the worker process that is computing a batch: Dask runs the batch again on the other

@@ -93,6 +93,10 @@ def executor(workers: int | None = None, scheduler: str | None = None):
     scheduler : str, optional
         Address of a running Dask scheduler (``tcp://host:8786``, a scheduler file's address, a
         dask-jobqueue cluster's ``scheduler_address``); its workers must have ridesim installed.
+
+    Every submission is a task of its own (``pure=False``): by default Dask names a task by its
+    function and arguments, so a batch submitted again after a failure got the failed task's key
+    and its error back at once, without running again, and the sweep's retries never ran.
     """
     check_options(workers, scheduler)
     if workers is None and scheduler is None:
@@ -103,7 +107,7 @@ def executor(workers: int | None = None, scheduler: str | None = None):
         cluster = local_cluster(workers)
         try:
             with distributed.Client(cluster) as client:
-                yield client.get_executor()
+                yield client.get_executor(pure=False)
         finally:
             cluster.close()
         return
@@ -112,4 +116,4 @@ def executor(workers: int | None = None, scheduler: str | None = None):
     except (OSError, TimeoutError, ValueError) as exc:
         raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     with client:
-        yield client.get_executor()
+        yield client.get_executor(pure=False)
