@@ -10,8 +10,9 @@ The matrix: lhb-tare, tare and loaded, 8 speeds (110-180 km/h) x 10 seeds, ORE B
    threads) and on one core (a child process pinned to CPU 0): the seconds of each stage of
    :class:`ridesim.run.sweep.SweepTimes`, the kernel's share, the non-kernel time against the kernel's,
    run-steps per second.
-2. API on a Dask ``LocalCluster`` of 1 and 2 worker processes (one thread each): wall time of the
-   sweep (the cluster's start-up is given apart).
+2. API on a Dask ``LocalCluster`` of 1 and 2 worker processes (one thread each), without the time
+   histories: wall time of the sweep (the cluster's start-up is given apart); bench_dask.py has
+   the repeated study figures.
 3. ``ridesim simulate ... --timings`` with a file, at each store level, with gzip, and with
    ``--workers 2``: compute, write, wall, file size.
 4. The frequency-domain ride index of one design at one speed, without and with the cache.
@@ -45,16 +46,17 @@ def specs(seeds):
     return sweep_specs(loads=("tare", "loaded"), speeds=SPEEDS, seeds=range(1, seeds + 1))
 
 
-def api(seeds, executor=None, warm=True) -> dict:
-    """One sweep through the API (no file): wall time and stage times."""
+def api(seeds, executor=None, warm=True, histories=True) -> dict:
+    """One sweep through the API (no file): wall time and stage times. ``histories=False`` as a
+    study or ``--store summary`` runs it: only the ride indices come back (from a worker too)."""
     from ridesim.run.sweep import SweepTimes, run_sweep
 
     runs = specs(seeds)
     if warm:
-        run_sweep(runs[:2], keep=False, executor=executor)   # compile / load the kernels
+        run_sweep(runs[:2], keep=False, executor=executor, histories=histories)   # compile / load
     times = SweepTimes()
     t0 = time.perf_counter()
-    run_sweep(runs, keep=False, executor=executor, times=times)
+    run_sweep(runs, keep=False, executor=executor, times=times, histories=histories)
     return dict(wall=time.perf_counter() - t0, seconds=times.seconds, runs=times.runs,
                 run_steps=times.run_steps)
 
@@ -71,6 +73,8 @@ def child_one_core(seeds) -> dict:
 
 
 def dask(seeds, workers) -> dict:
+    """The sweep on a LocalCluster, without the histories (nothing here uses them; with them the
+    workers would send 1.15 GB to this process: benchmarks/bench_dask.py measures both)."""
     import distributed
 
     from ridesim.run.cluster import local_cluster
@@ -81,7 +85,7 @@ def dask(seeds, workers) -> dict:
         from ridesim.run.sweep import run_sweep
 
         client.run(run_sweep, specs(1)[:1], keep=False)   # every worker compiles before timing
-        r = api(seeds, executor=client.get_executor(), warm=False)
+        r = api(seeds, executor=client.get_executor(), warm=False, histories=False)
     r["startup"] = start
     return r
 
