@@ -104,12 +104,16 @@ def fd_serial(calls: int) -> dict:
 def fd_on(client, calls: int, grain: int) -> dict:
     """``calls`` FD ride indices in tasks of ``grain`` calls through the client's executor: wall
     time, and from the task stream each task's compute time and each worker's idle gaps."""
+    # by its module's name: a function of __main__ is pickled by value with its globals, so each
+    # task would unpickle an empty _design and build the system again (about 7 ms a task)
+    from benchmarks.bench_dask import fd_calls as work
+
     ex = client.get_executor()
-    client.run(fd_calls, -2, 2)                           # every worker builds the design first
+    client.run(work, -2, 2)                               # every worker builds the design first
     client.get_task_stream()                              # the scheduler records from now on
     start = time.time()
     t0 = time.perf_counter()
-    futures = [ex.submit(fd_calls, k, min(grain, calls - k)) for k in range(0, calls, grain)]
+    futures = [ex.submit(work, k, min(grain, calls - k)) for k in range(0, calls, grain)]
     n = sum(len(f.result()) for f in futures)
     wall = time.perf_counter() - t0
     assert n == calls
@@ -117,8 +121,8 @@ def fd_on(client, calls: int, grain: int) -> dict:
 
 
 def task_stream(client, start: float, stop: float) -> dict:
-    """Medians over Dask's task stream between two times: compute seconds per task and the idle
-    seconds of a worker between the end of one task and the start of its next."""
+    """Dask's task stream between two times: the median compute seconds of a task, their sum, and
+    the median idle seconds of a worker between the end of one task and the start of its next."""
     by_worker: dict = {}
     for t in client.get_task_stream(start=start, stop=stop):
         for s in t["startstops"]:
@@ -129,7 +133,7 @@ def task_stream(client, start: float, stop: float) -> dict:
         spans.sort()
         compute += [b - a for a, b in spans]
         gaps += [spans[i + 1][0] - spans[i][1] for i in range(len(spans) - 1)]
-    return dict(compute=median(compute) if compute else float("nan"),
+    return dict(compute=median(compute) if compute else float("nan"), busy=sum(compute),
                 gap=median(gaps) if gaps else float("nan"))
 
 
@@ -219,17 +223,20 @@ def report_small_tasks(calls: int):
     per_call = serial["wall"] / calls
     print(f"\n{calls} FD ride indices (designs of lhb-tare at 160 km/h, each new): serial one core "
           f"{serial['wall']:.2f} s, {1e3 * per_call:.2f} ms a call")
-    print("| workers | calls a task | tasks | wall s | ms a call | x serial | Dask ms a task | "
-          "compute ms a task | idle ms between tasks |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("(wall per call; x serial = throughput against the serial path; computing = the task "
+          "stream's compute time per call; not computing = a worker's time outside its tasks per "
+          "task: Dask's own cost per task, and the tail)")
+    print("| workers | calls a task | tasks | wall s | ms a call | x serial | computing ms a call | "
+          "compute ms a task | not computing ms a task | idle ms between tasks |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for workers in (1, 2):
         for grain in GRAINS:
             r = on_cluster(workers, lambda c, g=grain: fd_on(c, calls, g))
-            busy = workers * r["wall"] - calls * per_call   # worker-seconds beyond the calls' own
+            outside = workers * r["wall"] - r["busy"]      # worker-seconds outside the tasks
             print(f"| {workers} | {grain} | {r['tasks']} | {r['wall']:.2f} | "
                   f"{1e3 * r['wall'] / calls:.2f} | {per_call * calls / r['wall']:.2f} | "
-                  f"{1e3 * busy / r['tasks']:.2f} | {1e3 * r['compute']:.2f} | {1e3 * r['gap']:.2f} |",
-                  flush=True)
+                  f"{1e3 * r['busy'] / calls:.2f} | {1e3 * r['compute']:.2f} | "
+                  f"{1e3 * outside / r['tasks']:.2f} | {1e3 * r['gap']:.2f} |", flush=True)
 
 
 def main():
@@ -238,6 +245,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3, help="repetitions of the sweep (default 3)")
     ap.add_argument("--calls", type=int, default=None, help="FD calls (default 2000)")
     ap.add_argument("--skip-small", action="store_true", help="only the sweep")
+    ap.add_argument("--skip-sweep", action="store_true", help="only the small tasks")
     args = ap.parse_args()
     seeds = 2 if args.quick else 10
     calls = args.calls or (400 if args.quick else 2000)
@@ -247,7 +255,8 @@ def main():
     print(f"bench_dask: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
           f"numba {numba.__version__}, distributed {distributed.__version__}, load average "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}", flush=True)
-    report_sweep(seeds, args.repeats)
+    if not args.skip_sweep:
+        report_sweep(seeds, args.repeats)
     if not args.skip_small:
         report_small_tasks(calls)
     print(f"\nload average at the end {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
