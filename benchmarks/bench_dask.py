@@ -48,6 +48,10 @@ GRAINS = (1, 10, 50)
 #: The one-core child's environment: the compiled kernel, OpenMP and BLAS on one thread.
 ONE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
               "MKL_NUM_THREADS": "1"}
+#: This process's environment as it started. A Dask nanny writes its workers' pre-spawn
+#: environment (MALLOC_TRIM_THRESHOLD_, ...) into the environment of the process that starts the
+#: cluster, so a serial child started after a cluster would inherit the workers' glibc settings.
+START_ENV = dict(os.environ)
 
 
 # ------------------------------------------------------------------------------ the workloads
@@ -141,11 +145,12 @@ def task_stream(client, start: float, stop: float) -> dict:
 
 def one_core(expression: str) -> dict:
     """``expression`` (a call of this module's functions, giving a dict) in a child process pinned
-    to CPU 0 with one thread: the serial reference."""
+    to CPU 0 with one thread, in the environment this process started with: the serial
+    reference."""
     code = ("import json, os, sys; os.sched_setaffinity(0, {0}); sys.path.insert(0, %r); "
             "from benchmarks import bench_dask as b; print(json.dumps(b.%s))"
             % (str(ROOT), expression))
-    out = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, **ONE_THREAD),
+    out = subprocess.run([sys.executable, "-c", code], env=dict(START_ENV, **ONE_THREAD),
                          capture_output=True, text=True, check=True, cwd=ROOT)
     return json.loads(out.stdout.strip().splitlines()[-1])
 

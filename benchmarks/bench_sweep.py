@@ -38,6 +38,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 SPEEDS = tuple(range(110, 181, 10))
+#: This process's environment as it started: a Dask nanny writes its workers' pre-spawn environment
+#: (glibc's MALLOC_TRIM_THRESHOLD_, ...) into the environment of the process that starts a
+#: cluster, and the commands run after the cluster figures must not inherit it.
+START_ENV = dict(os.environ)
 
 
 def specs(seeds):
@@ -66,7 +70,7 @@ def child_one_core(seeds) -> dict:
     code = ("import json, os, sys; os.sched_setaffinity(0, {0}); sys.path.insert(0, %r); "
             "sys.argv = ['bench']; import benchmarks.bench_sweep as b; "
             "print(json.dumps(b.api(%d)))" % (str(ROOT), seeds))
-    env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    env = dict(START_ENV, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True, cwd=ROOT)
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -102,7 +106,7 @@ def cli(seeds, *extra) -> dict:
         cmd = [sys.executable, "-m", "ridesim.cli", "simulate", "--direction", "vertical",
                "--load", "both", "--realisations", str(seeds), "--timings", "--out", out, *extra]
         t0 = time.perf_counter()
-        done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, env=START_ENV)
         wall = time.perf_counter() - t0
     m = _TIMINGS.search(done.stderr)
     if done.returncode or not m:
