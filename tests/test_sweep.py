@@ -141,6 +141,25 @@ def test_local_cluster_workers_start_with_glibc_thresholds_of_an_ordinary_proces
 
 
 @pytest.mark.slow
+def test_local_cluster_workers_run_dasks_periodic_callbacks_at_ridesims_intervals(cluster):
+    """Each worker process takes DASK_CONFIG (the intervals that keep its compute thread from
+    being preempted), and its tick runs at that interval."""
+    from ridesim.run.cluster import DASK_CONFIG
+
+    def intervals(dask_worker):
+        import dask
+
+        return ({k: dask.config.get(k) for k in DASK_CONFIG},
+                dask_worker.periodic_callbacks["tick"].callback_time)
+
+    with _distributed().Client(cluster) as client:
+        seen = client.run(intervals)
+    assert len(seen) == 2
+    for config, tick_ms in seen.values():
+        assert config == DASK_CONFIG and tick_ms == 1000
+
+
+@pytest.mark.slow
 def test_a_local_cluster_starts_without_a_warning_while_port_8787_is_taken():
     """Another cluster on the machine (another user's, another test run's) holds Dask's default
     HTTP port: ours must start on a free one without the warning, an error under pytest."""

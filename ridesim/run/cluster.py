@@ -37,6 +37,18 @@ MALLOC_TRIM_THRESHOLD = 1 << 30
 #: given it in their environment (MALLOC_MMAP_THRESHOLD_=33554432).
 MALLOC_MMAP_THRESHOLD = 32 << 20
 
+#: Dask's periodic callbacks in the processes of a local cluster, less often than Dask's defaults
+#: (event-loop health tick 20 ms, statistical profiler 10 ms, memory monitor 100 ms, system
+#: monitor 500 ms). With every core computing, each wake-up of another thread preempts a compute
+#: thread: on two cores and two workers a worker's compute thread was switched out 1100-1600 times
+#: in a 160-run sweep (30 times with one worker) and its batches took 1.13-1.15 times their CPU
+#: time; with these intervals 560-630 times and 1.06 (measured). The profiler still samples
+#: (``client.profile()``), and a worker still checks its memory twice a second.
+DASK_CONFIG = {"distributed.admin.tick.interval": "1s",
+               "distributed.worker.profile.interval": "50ms",
+               "distributed.worker.memory.monitor-interval": "500ms",
+               "distributed.admin.system-monitor.interval": "2s"}
+
 
 def check_options(workers: int | None = None, scheduler: str | None = None):
     """Refuse a bad worker count, both options at once, or either without dask.distributed."""
@@ -54,7 +66,8 @@ def local_cluster(workers: int):
     """A ``distributed.LocalCluster`` of ``workers`` processes for ridesim's batches: one thread
     each, loopback only, no dashboard, :data:`WORKER_ENV`, :data:`MALLOC_TRIM_THRESHOLD` and
     :data:`MALLOC_MMAP_THRESHOLD` (glibc reads the last two when a process starts, so they are
-    set before the nanny spawns it)."""
+    set before the nanny spawns it), and :data:`DASK_CONFIG` in the scheduler, the nannies and
+    the workers (each takes the configuration in force when it is made)."""
     check_options(workers)
     distributed = _distributed()
     import dask
@@ -62,7 +75,7 @@ def local_cluster(workers: int):
     with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
                           MALLOC_TRIM_THRESHOLD,
                           "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_":
-                          MALLOC_MMAP_THRESHOLD}):
+                          MALLOC_MMAP_THRESHOLD, **DASK_CONFIG}):
         # the scheduler's HTTP server (health, metrics) starts even without a dashboard, on port
         # 8787 unless told: a free port on the loopback, so that another cluster on this machine
         # makes no "Port 8787 is already in use" warning (an error in the tests)
