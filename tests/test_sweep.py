@@ -129,6 +129,86 @@ def test_a_local_dask_cluster_gives_the_serial_results_bit_for_bit(cluster, seri
 
 
 @pytest.mark.slow
+def test_local_cluster_workers_start_with_glibc_thresholds_of_an_ordinary_process(cluster):
+    """Both thresholds are in each worker's environment from its start: with the trim threshold
+    alone glibc's mmap threshold stays at 128 kB and every array of a run is faulted in afresh."""
+    from ridesim.run.cluster import MALLOC_MMAP_THRESHOLD, MALLOC_TRIM_THRESHOLD
+
+    with _distributed().Client(cluster) as client:
+        env = client.run(lambda: (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
+                                  os.environ.get("MALLOC_MMAP_THRESHOLD_")))
+    assert set(env.values()) == {(str(MALLOC_TRIM_THRESHOLD), str(MALLOC_MMAP_THRESHOLD))}
+
+
+@pytest.mark.slow
+def test_local_cluster_workers_run_dasks_periodic_callbacks_at_ridesims_intervals(cluster):
+    """Each worker process takes DASK_CONFIG (the intervals that keep its compute thread from
+    being preempted), and its tick runs at that interval."""
+    from ridesim.run.cluster import DASK_CONFIG
+
+    def intervals(dask_worker):
+        import dask
+
+        return ({k: dask.config.get(k) for k in DASK_CONFIG},
+                dask_worker.periodic_callbacks["tick"].callback_time)
+
+    with _distributed().Client(cluster) as client:
+        seen = client.run(intervals)
+    assert len(seen) == 2
+    for config, tick_ms in seen.values():
+        assert config == DASK_CONFIG and tick_ms == 1000
+
+
+@pytest.mark.slow
+def test_a_local_cluster_starts_without_a_warning_while_port_8787_is_taken():
+    """Another cluster on the machine (another user's, another test run's) holds Dask's default
+    HTTP port: ours must start on a free one without the warning, an error under pytest."""
+    import socket
+    import warnings
+
+    _distributed()
+    from ridesim.run.cluster import local_cluster
+
+    busy = socket.socket()
+    try:
+        busy.bind(("127.0.0.1", 8787))
+        busy.listen()
+    except OSError:
+        pass                      # taken already: the case itself
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with local_cluster(1):
+                pass
+    finally:
+        busy.close()
+
+
+def _fails_first(path):
+    """Raises ConnectionError (a lost worker, as the sweep sees it) on its first call, then returns
+    how many calls came before (the calls are counted as files in ``path``)."""
+    calls = len(os.listdir(path))
+    open(os.path.join(path, str(calls)), "w").close()
+    if calls == 0:
+        raise ConnectionError("worker lost")
+    return calls
+
+
+@pytest.mark.slow
+def test_the_dask_executor_runs_a_resubmitted_task_again(tmp_path):
+    """run_sweep resubmits a failed batch with the same arguments while it still holds the failed
+    future: the Dask executor must make that a new task, not hand back the failed one's error."""
+    _distributed()
+    from ridesim.run.cluster import executor
+
+    with executor(workers=1) as ex:
+        failed = ex.submit(_fails_first, str(tmp_path))
+        with pytest.raises(ConnectionError):
+            failed.result()
+        assert ex.submit(_fails_first, str(tmp_path)).result() == 1
+
+
+@pytest.mark.slow
 def test_a_worker_killed_mid_sweep_loses_no_run(cluster, serial):
     """Kill the worker process that is computing a batch: Dask runs the batch again on the other
     worker (its nanny restarts the dead one); every run arrives once, with the serial bits."""

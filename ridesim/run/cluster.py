@@ -26,6 +26,28 @@ WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_TH
 #: inputs took 1.6 times as long in a worker as in this process (10.5 against 6.8 ms a run,
 #: measured). Workers started elsewhere (--scheduler) can be given it in their environment.
 MALLOC_TRIM_THRESHOLD = 1 << 30
+#: glibc's mmap threshold in the workers [bytes]: blocks at least this large are mapped afresh for
+#: each allocation and unmapped when freed. Setting any of glibc's thresholds (as Dask does with
+#: the trim threshold) switches off its dynamic mmap threshold, which in an ordinary process rises
+#: to the largest block freed (at most 32 MiB on 64-bit), so the worker stayed at 128 kB and every
+#: array of the inputs, the kernel's outputs and the comfort evaluation (0.5-17 MB each) was mapped
+#: and faulted in page by page: 700 000 minor page faults in 20 batches against 49 000 in an
+#: ordinary process, and 1.44 times its time (measured; the same batches with this threshold:
+#: 1 600 faults). 32 MiB is where an ordinary process ends up; workers started elsewhere can be
+#: given it in their environment (MALLOC_MMAP_THRESHOLD_=33554432).
+MALLOC_MMAP_THRESHOLD = 32 << 20
+
+#: Dask's periodic callbacks in the processes of a local cluster, less often than Dask's defaults
+#: (event-loop health tick 20 ms, statistical profiler 10 ms, memory monitor 100 ms, system
+#: monitor 500 ms). With every core computing, each wake-up of another thread preempts a compute
+#: thread: on two cores and two workers a worker's compute thread was switched out 1100-1600 times
+#: in a 160-run sweep (30 times with one worker) and its batches took 1.13-1.15 times their CPU
+#: time; with these intervals 560-630 times and 1.06 (measured). The profiler still samples
+#: (``client.profile()``), and a worker still checks its memory twice a second.
+DASK_CONFIG = {"distributed.admin.tick.interval": "1s",
+               "distributed.worker.profile.interval": "50ms",
+               "distributed.worker.memory.monitor-interval": "500ms",
+               "distributed.admin.system-monitor.interval": "2s"}
 
 
 def check_options(workers: int | None = None, scheduler: str | None = None):
@@ -42,15 +64,24 @@ def check_options(workers: int | None = None, scheduler: str | None = None):
 
 def local_cluster(workers: int):
     """A ``distributed.LocalCluster`` of ``workers`` processes for ridesim's batches: one thread
-    each, loopback only, no dashboard, :data:`WORKER_ENV` and :data:`MALLOC_TRIM_THRESHOLD`."""
+    each, loopback only, no dashboard, :data:`WORKER_ENV`, :data:`MALLOC_TRIM_THRESHOLD` and
+    :data:`MALLOC_MMAP_THRESHOLD` (glibc reads the last two when a process starts, so they are
+    set before the nanny spawns it), and :data:`DASK_CONFIG` in the scheduler, the nannies and
+    the workers (each takes the configuration in force when it is made)."""
     check_options(workers)
     distributed = _distributed()
     import dask
 
     with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
-                          MALLOC_TRIM_THRESHOLD}):
+                          MALLOC_TRIM_THRESHOLD,
+                          "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_":
+                          MALLOC_MMAP_THRESHOLD, **DASK_CONFIG}):
+        # the scheduler's HTTP server (health, metrics) starts even without a dashboard, on port
+        # 8787 unless told: a free port on the loopback, so that another cluster on this machine
+        # makes no "Port 8787 is already in use" warning (an error in the tests)
         return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                         host="127.0.0.1", dashboard_address=None,
+                                        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                                         env=dict(WORKER_ENV))
 
 
@@ -75,6 +106,10 @@ def executor(workers: int | None = None, scheduler: str | None = None):
     scheduler : str, optional
         Address of a running Dask scheduler (``tcp://host:8786``, a scheduler file's address, a
         dask-jobqueue cluster's ``scheduler_address``); its workers must have ridesim installed.
+
+    Every submission is a task of its own (``pure=False``): by default Dask names a task by its
+    function and arguments, so a batch submitted again after a failure got the failed task's key
+    and its error back at once, without running again, and the sweep's retries never ran.
     """
     check_options(workers, scheduler)
     if workers is None and scheduler is None:
@@ -85,7 +120,7 @@ def executor(workers: int | None = None, scheduler: str | None = None):
         cluster = local_cluster(workers)
         try:
             with distributed.Client(cluster) as client:
-                yield client.get_executor()
+                yield client.get_executor(pure=False)
         finally:
             cluster.close()
         return
@@ -94,4 +129,4 @@ def executor(workers: int | None = None, scheduler: str | None = None):
     except (OSError, TimeoutError, ValueError) as exc:
         raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     with client:
-        yield client.get_executor()
+        yield client.get_executor(pure=False)
