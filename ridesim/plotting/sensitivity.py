@@ -28,17 +28,20 @@ def plot_sensitivity(out: dict, outputs=None, path=None):
     fig, (left, right) = plt.subplots(1, 2, figsize=(13.0, max(4.6, 0.28 * len(rows) + 2.0)),
                                       gridspec_kw={"width_ratios": (1.4, 1.0)}, layout="constrained")
     sobol = out["method"] == "sobol"
-    if len(analysed) == 1 and sobol:
+    if len(analysed) == 1:
         o = analysed[0]
         by = {i["parameter"]: i for i in o["indices"]}
         y = np.arange(len(keys))
-        for shift, what, colour in ((-0.18, "S1", "tab:blue"), (0.18, "ST", "tab:orange")):
-            left.barh(y + shift, [by[k][what] for k in keys], 0.36,
-                      xerr=[by[k][f"{what}_conf"] for k in keys], color=colour, label=what,
-                      capsize=2)
+        bars = ((("S1", "S1_conf"), "S1"), (("ST", "ST_conf"), "ST")) if sobol else \
+            ((("mu_star", "mu_star_conf"), "mu*"), (("sigma", None), "sigma"))
+        for shift, ((what, conf), label), colour in zip((-0.18, 0.18), bars,
+                                                       ("tab:blue", "tab:orange")):
+            left.barh(y + shift, [by[k][what] for k in keys], 0.36, color=colour, label=label,
+                      xerr=[by[k][conf] for k in keys] if conf else None, capsize=2)
         left.set_yticks(y, keys, fontsize="small")
         left.invert_yaxis()
-        left.set_xlabel("Sobol' index (95 % interval)")
+        left.set_xlabel("Sobol' index (95 % interval)" if sobol else
+                        f"Morris mu* (95 % interval) and sigma [{o['unit']}]")
         left.set_title(o["output"], fontsize="medium")
         left.legend(fontsize="small")
     elif analysed:
@@ -69,12 +72,18 @@ def plot_sensitivity(out: dict, outputs=None, path=None):
         right.plot([q["0.025"] / scale, q["0.975"] / scale], [k, k], color="tab:blue", lw=1.5)
         right.plot([q["0.25"] / scale, q["0.75"] / scale], [k, k], color="tab:blue", lw=5)
         right.plot(q["0.5"] / scale, k, "k|", ms=10)
+        if o.get("undefined"):   # the share of samples without a value (e.g. unstable there)
+            right.annotate(f"{100.0 * o['undefined']['count'] / o['samples']:.1f} % undefined",
+                           (q["0.975"] / scale, k), xytext=(4, 0), textcoords="offset points",
+                           va="center", fontsize=6, color="tab:red")
     right.set_yticks(y, names, fontsize="x-small")
     right.invert_yaxis()
     right.axvline(1.0, color="0.6", lw=0.8)
-    right.set_xlabel("output / its mean: 2.5-97.5 %, 25-75 %, median")
-    right.set_title("distribution of each output", fontsize="medium")
-    fig.suptitle(f"{out['vehicle']}: {out['method']}, {out['rows']} samples over "
+    right.set_xlabel("output / its mean")
+    right.set_title("each output: 2.5-97.5 %, 25-75 %, median", fontsize="medium")
+    from pathlib import Path
+
+    fig.suptitle(f"{Path(str(out['vehicle'])).name}: {out['method']}, {out['rows']} samples over "
                  f"{len(keys)} parameters")
     if path is not None:
         save_figure(fig, path)
