@@ -41,8 +41,8 @@ MALLOC_MMAP_THRESHOLD = 32 << 20
 #: (event-loop health tick 20 ms, statistical profiler 10 ms, memory monitor 100 ms, system
 #: monitor 500 ms). With every core computing, each wake-up of another thread preempts a compute
 #: thread: on two cores and two workers a worker's compute thread was switched out 1100-1600 times
-#: in a 160-run sweep (30 times with one worker) and its batches took 1.13-1.15 times their CPU
-#: time; with these intervals 560-630 times and 1.06 (measured). The profiler still samples
+#: in a 160-run sweep (18-74 times with one worker) and its batches took 1.13-1.15 times their CPU
+#: time; with these intervals 510-630 times and 1.06 (measured). The profiler still samples
 #: (``client.profile()``), and a worker still checks its memory twice a second.
 DASK_CONFIG = {"distributed.admin.tick.interval": "1s",
                "distributed.worker.profile.interval": "50ms",
