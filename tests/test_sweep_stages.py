@@ -68,6 +68,7 @@ def test_a_batch_outcome_pickles_its_histories_as_out_of_band_buffers():
     outcome = run_batch(plan([dataclasses.replace(s, keep_states=True) for s in SPECS])[0])
     buffers = []
     inband = pickle.dumps(outcome, protocol=5, buffer_callback=buffers.append)
-    histories = sum(a.nbytes for r in outcome.results for a in (r.t, r.eta, r.eta_dot, r.acc, r.disp, r.q))
+    histories = sum(a.nbytes for r in outcome.results
+                    for a in (r.t, r.eta, r.eta_dot, r.acc, r.disp, r.q))
     assert sum(b.raw().nbytes for b in buffers) >= histories
     assert len(inband) < 0.01 * histories
