@@ -363,6 +363,8 @@ def test_valid_node_tables_round_trip_through_csv(tmp_path, table):
                 np.array([100.0, 100.0, 2279.0, np.inf, -4632.0]),
                 np.array([54.0, -55.0, -55.0, 0.0, -60.0])),
          u=0.6511088995321587, a=-0.318359375, b=0.0)   # quad warned of roundoff (CI-red once)
+@pinned(table=(np.array([-1.0, 0.0, 1.0, 127.38583892000001]), np.array([np.inf] * 4), np.zeros(4)),
+        u=0.0, a=0.0, b=1.0)   # s + a + b lands 1.4e-14 m past the end by rounding: not refused
 def test_offsets_are_consistent(table, u, a, b):
     """theta integrated equals v (quad of theta over the nodes' pieces), and the offsets compose:
     theta(s, a + b) = theta(s, a) + theta(s + a, b), v(s, a + b) = v(s, a) + b theta(s, a) +

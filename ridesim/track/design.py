@@ -120,8 +120,14 @@ class TrackDesign:
         return self.end - self.start
 
     def _inside(self, s) -> np.ndarray:
+        """``s`` checked to lie on the design; a chainage past an end by rounding only (1e-12 of
+        the chainages' size: a sum s + a + b of offsets that should land on the end) is taken at
+        the end, not refused."""
         s = np.asarray(s, dtype=float)
-        lo, hi = s < self.start, s > self.end
+        tol = 1e-12 * max(1.0, abs(self.start), abs(self.end))
+        lo, hi = s < self.start - tol, s > self.end + tol
+        if np.all(np.isfinite(s)) and not (lo.any() or hi.any()):
+            return np.clip(s, self.start, self.end)
         if not np.all(np.isfinite(s)) or lo.any() or hi.any():
             if not np.all(np.isfinite(s)):
                 what = "a NaN or infinite chainage"
