@@ -329,7 +329,10 @@ def run_tasks(executor, fn, tasks, deliver, retries: int = 2, args: tuple = (),
     ParameterError, OutOfMemoryError) cancels the rest and is raised. ``describe(task)`` names a
     task in the error of one that failed for good (a RuntimeError). A
     :class:`~concurrent.futures.ProcessPoolExecutor` that forks its workers is refused (OpenMP
-    kills a forked child of a process whose compiled kernel has started its threads).
+    kills a forked child of a process whose compiled kernel has started its threads). A Dask
+    executor must be ``client.get_executor(pure=False)`` (as :func:`ridesim.run.cluster.executor`
+    gives) for a retry to run again: Dask names a pure task by its function and arguments, so a
+    resubmitted one gets the failed task's error back at once.
     """
     from concurrent.futures import ProcessPoolExecutor
 
