@@ -29,7 +29,7 @@ import numpy as np
 from ..errors import InputError
 from ._layout import _READ_ERRORS, _digest_of, _h5, _now, _text, _version
 from ._lock import WriterLock as _WriterLock
-from .write import _signals_held
+from .write import _StagedWriter, _signals_held
 
 STUDY_FORMAT, STUDY_FORMAT_VERSION = "ridesim-study", 1
 _FIELDS = ("rows", "unit", "values", "outputs", "notes")
@@ -121,7 +121,7 @@ def check_resume(path, key: str) -> dict:
     return have
 
 
-class StudyFile:
+class StudyFile(_StagedWriter):
     """Writer of a study file (module docstring). Every check runs before the file system is
     touched; use it as a context manager so that the writer lock is released.
 
@@ -140,18 +140,9 @@ class StudyFile:
         self.rows = rows
         if overwrite and resume:
             raise InputError("--resume and --overwrite exclude each other")
-        if _os.path.isdir(self.path):
-            raise InputError(f"--out {self.path} is a folder; give a file name, e.g. "
-                             f"{_os.path.join(self.path, 'study.h5')}")
-        exists = _os.path.lexists(self.path)
-        if exists and not (overwrite or resume):
-            raise InputError(f"{self.path} exists; use --resume to continue the study in it or "
-                             "--overwrite to replace it")
-        folder = _os.path.dirname(_os.path.abspath(self.path))
-        if not _os.path.isdir(folder):
-            raise InputError(f"cannot write {self.path}: folder {folder} does not exist")
-        if not _os.access(folder, _os.W_OK) or (exists and not _os.access(self.path, _os.W_OK)):
-            raise InputError(f"cannot write {self.path}: permission denied")
+        exists = self._check_target(overwrite, resume, "study.h5",
+                                    "use --resume to continue the study in it or --overwrite to "
+                                    "replace it")
         resuming = exists and resume
         if resuming:
             have = check_resume(self.path, key)
@@ -178,27 +169,6 @@ class StudyFile:
         except BaseException:
             self.close()
             raise
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        self.close()
-
-    def close(self):
-        """Release the lock; remove the staged new file if no task ever landed in it."""
-        staged, self._staged = getattr(self, "_staged", None), None
-        if staged is not None:
-            try:
-                _os.unlink(staged)
-            except FileNotFoundError:
-                pass
-        lock, self._lock = getattr(self, "_lock", None), None
-        if lock is not None:
-            lock.release()
 
     def write_task(self, rows, unit, values, outputs, notes):
         """One completed task's rows, atomically."""

@@ -38,7 +38,53 @@ def _signals_held():
             _signal.raise_signal(signum)
 
 
-class ResultFile:
+class _StagedWriter:
+    """What the writers of ridesim's files share (:class:`ResultFile`, and the study file's
+    :class:`ridesim.store.study.StudyFile`): the target's checks before anything is touched, the
+    writer lock, the context manager, and a staged new file removed if nothing ever landed."""
+
+    _lock = None
+    _staged = None
+
+    def _check_target(self, overwrite: bool, resume: bool, example: str, exists: str) -> bool:
+        """Refuse a folder, an existing file without ``overwrite`` or ``resume`` (``exists``
+        says what to do), a missing folder or no permission; True if the file exists."""
+        if _os.path.isdir(self.path):
+            raise InputError(f"--out {self.path} is a folder; give a file name, e.g. "
+                             f"{_os.path.join(self.path, example)}")
+        found = _os.path.lexists(self.path)
+        if found and not (overwrite or resume):
+            raise InputError(f"{self.path} exists; {exists}")
+        folder = _os.path.dirname(_os.path.abspath(self.path))
+        if not _os.path.isdir(folder):
+            raise InputError(f"cannot write {self.path}: folder {folder} does not exist")
+        if not _os.access(folder, _os.W_OK) or (found and not _os.access(self.path, _os.W_OK)):
+            raise InputError(f"cannot write {self.path}: permission denied")
+        return found
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        self.close()
+
+    def close(self):
+        """Release the writer lock; remove the staged new file if nothing ever landed in it."""
+        staged, self._staged = getattr(self, "_staged", None), None
+        if staged is not None:
+            try:
+                _os.unlink(staged)
+            except FileNotFoundError:
+                pass
+        lock, self._lock = getattr(self, "_lock", None), None
+        if lock is not None:
+            lock.release()
+
+
+class ResultFile(_StagedWriter):
     """Writer of a result file; each :meth:`write_run` is a complete, self-contained update.
 
     Every check (options, folder, permissions, the file's format, another writer) runs before the
@@ -87,18 +133,9 @@ class ResultFile:
         if overwrite and resume:
             raise InputError("--resume and --overwrite exclude each other: --resume adds the missing "
                              "runs to the file, --overwrite replaces it")
-        if _os.path.isdir(self.path):
-            raise InputError(f"--out {self.path} is a folder; give a file name, e.g. "
-                             f"{_os.path.join(self.path, 'ridesim-results.h5')}")
-        exists = _os.path.lexists(self.path)
-        if exists and not (overwrite or resume):
-            raise InputError(f"{self.path} exists; pass resume=True to add the missing runs to it "
-                             "or overwrite=True to replace it")
-        folder = _os.path.dirname(_os.path.abspath(self.path))
-        if not _os.path.isdir(folder):
-            raise InputError(f"cannot write {self.path}: folder {folder} does not exist")
-        if not _os.access(folder, _os.W_OK) or (exists and not _os.access(self.path, _os.W_OK)):
-            raise InputError(f"cannot write {self.path}: permission denied")
+        exists = self._check_target(overwrite, resume, "ridesim-results.h5",
+                                    "pass resume=True to add the missing runs to it or "
+                                    "overwrite=True to replace it")
         resuming = exists and resume
         if resuming:
             _check_format(self.path)
@@ -136,27 +173,6 @@ class ResultFile:
         except BaseException:
             self.close()
             raise
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        self.close()
-
-    def close(self):
-        """Release the writer lock; remove the staged new file if no run ever landed in it."""
-        staged, self._staged = getattr(self, "_staged", None), None
-        if staged is not None:
-            try:
-                _os.unlink(staged)
-            except FileNotFoundError:
-                pass
-        lock, self._lock = getattr(self, "_lock", None), None
-        if lock is not None:
-            lock.release()
 
     def keys(self) -> set:
         """Keys of the runs already complete (and undamaged) in the file."""
