@@ -36,4 +36,5 @@ from .size import available_memory, bytes_text, duration_text, estimate_sweep  #
 from .spec import (CONTACT_MODELS, DEFAULT_BAND, DEFAULT_DT, DEFAULT_DURATION, DEFAULT_POINTS,  # noqa: F401
                    DEFAULT_SETTLE, DEFAULT_SPEEDS_KMH, DEFAULT_TRACK, DIRECTIONS, LOAD_CASES,
                    REALISATIONS, RunResult, RunSpec, check_spec, sweep_specs)
-from .system import check_stable, evaluation_positions, resolve_load_case, system_for  # noqa: F401
+from .system import (check_stable, evaluation_positions, resolve_load_case,  # noqa: F401
+                     system_for, vehicle_for)

@@ -41,7 +41,7 @@ from .curving import (check_alignment, curve_channels, curving_quantities, with_
 from .inputs import check_profile_length, track_inputs
 from .spec import DIRECTIONS, RunSpec
 from .step import step_linear
-from .system import check_stable, evaluation_positions, system_for
+from .system import check_stable, evaluation_positions, system_for, vehicle_for
 
 
 @dataclass
@@ -137,8 +137,6 @@ class NonlinearLateralModel:
         """(vehicle, NonlinearCoach) of a run, cached in ``cache``; the wheel-rail table is built
         once per vehicle, load and contact (it does not depend on the speed)."""
         from ..nonlinear.coach import DEFAULT_FRICTION, build_coach, nonlinear_contact
-        from ..vehicle import load_vehicle
-        from .system import resolve_load_case
 
         friction = DEFAULT_FRICTION if spec.friction is None else spec.friction
         k = ("nonlinear", spec.vehicle, spec.load, spec.speed_kmh, spec.contact, friction,
@@ -146,8 +144,7 @@ class NonlinearLateralModel:
         if k not in cache:
             tk = ("wheel-rail table", spec.vehicle, spec.load, spec.contact, spec.vehicle_values)
             if tk not in cache:
-                vehicle = load_vehicle(resolve_load_case(spec.vehicle, spec.load),
-                                       spec.vehicle_values)
+                vehicle = vehicle_for(spec, cache)
                 from ..lateral import require_lateral
 
                 require_lateral(vehicle)

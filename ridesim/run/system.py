@@ -45,12 +45,23 @@ def resolve_load_case(vehicle: str, load: str) -> str:
                      "[meta] load_cases = {tare = ..., loaded = ...} to its file")
 
 
+def vehicle_for(spec: RunSpec, cache: dict):
+    """The vehicle of a spec (its load case resolved, its ``vehicle_values`` put in), cached in
+    ``cache`` per file, load case and values: a study's sample asks for it at many speeds and for
+    its critical speeds, and reading and checking the file costs more than a lateral system."""
+    from ..vehicle import load_vehicle
+
+    vk = ("vehicle", spec.vehicle, spec.load, spec.vehicle_values)
+    if vk not in cache:
+        cache[vk] = load_vehicle(resolve_load_case(spec.vehicle, spec.load), spec.vehicle_values)
+    return cache[vk]
+
+
 def system_for(spec: RunSpec, cache: dict):
     """(vehicle, LinearSystem) of a spec, cached in ``cache`` per vehicle, load and equipment
     override (and, for the lateral direction, per speed, whose creep terms depend on it, and per
     contact from profiles)."""
     from ..vertical.assembly import assemble, calibrate
-    from ..vehicle import load_vehicle
 
     lateral = spec.direction == "lateral"
     k = (spec.vehicle, spec.load, spec.equipment, spec.direction, spec.speed_kmh if lateral else None)
@@ -61,12 +72,7 @@ def system_for(spec: RunSpec, cache: dict):
     if spec.vehicle_values:
         k += (spec.vehicle_values,)
     if k not in cache:
-        # the vehicle itself once per file, load case and values (a study's sample asks for its
-        # systems at many speeds): reading and checking the file costs more than a lateral system
-        vk = ("vehicle", spec.vehicle, spec.load, spec.vehicle_values)
-        if vk not in cache:
-            cache[vk] = load_vehicle(resolve_load_case(spec.vehicle, spec.load), spec.vehicle_values)
-        vehicle = cache[vk]
+        vehicle = vehicle_for(spec, cache)
         if lateral:
             from ..lateral import assemble_lateral
 

@@ -170,9 +170,9 @@ class VehicleOutputs:
             if o.kind == "ride":
                 self._ride_fd(values, o, cache, j, y, note)
             elif o.kind == "critical-speed":
-                self._critical(values, o, j, y, note)
+                self._critical(values, o, cache, j, y, note)
             elif o.kind == "nonlinear-critical-speed":
-                self._nonlinear_critical(values, o, j, y, note)
+                self._nonlinear_critical(values, o, cache, j, y, note)
 
     def _spec(self, values, o, **kw):
         from ..run import RunSpec
@@ -234,7 +234,7 @@ class VehicleOutputs:
                 continue
             specs.append(spec)
             order.append(cols)
-        for spec, cols, result in zip(specs, order, run_sweep(specs, histories=False, batch=1)):
+        for spec, cols, result in zip(specs, order, run_sweep(specs, histories=False)):
             for j in cols:
                 o = self.outputs[j]
                 if o.kind == "safety":
@@ -242,17 +242,18 @@ class VehicleOutputs:
                 else:
                     y[j] = next(r["mean"] for r in result.ride_indices if r["position"] == o.point)
 
-    def _vehicle(self, values, load):
-        from ..run import resolve_load_case
-        from ..vehicle import load_vehicle
+    def _vehicle(self, values, load, cache):
+        """The sample's vehicle, shared with its ride outputs' systems through ``cache``."""
+        from ..run import RunSpec, vehicle_for
 
-        return load_vehicle(resolve_load_case(self.vehicle, load), values)
+        return vehicle_for(RunSpec(vehicle=self.vehicle, load=load, vehicle_values=values),
+                           cache.setdefault("systems", {}))
 
-    def _critical(self, values, o, j, y, note):
+    def _critical(self, values, o, cache, j, y, note):
         from ..lateral.stability import critical_speed
 
         top = CRITICAL_SCAN_KMH / 3.6
-        c = critical_speed(self._vehicle(values, o.load), v_min=5.0, v_max=top, step=2.0)
+        c = critical_speed(self._vehicle(values, o.load, cache), v_min=5.0, v_max=top, step=2.0)
         if c.speed is None:
             y[j], note[j] = CRITICAL_SCAN_KMH, 2
         else:
@@ -260,10 +261,10 @@ class VehicleOutputs:
             if c.note.startswith("unstable already"):
                 note[j] = 4
 
-    def _nonlinear_critical(self, values, o, j, y, note):
+    def _nonlinear_critical(self, values, o, cache, j, y, note):
         from ..nonlinear.bifurcation import bifurcation
 
-        d = bifurcation(self._vehicle(values, o.load), [v / 3.6 for v in NONLINEAR_GRID_KMH],
+        d = bifurcation(self._vehicle(values, o.load, cache), [v / 3.6 for v in NONLINEAR_GRID_KMH],
                         friction=self.friction, up=False)
         if d.critical_speed is not None and math.isfinite(d.critical_speed):
             y[j] = d.critical_speed_kmh
